@@ -120,9 +120,7 @@ def count_turns(points: Any, ds: float = RESAMPLE_DS) -> int:
     dth = heading_changes(points, ds)
     if len(dth) == 0:
         return 0
-    return int(
-        _group_turns(dth, ds, TURN_THRESHOLD, REVERSAL, STRAIGHT_GAP, STRAIGHT_CURVATURE)
-    )
+    return int(_group_turns(dth, ds, TURN_THRESHOLD, REVERSAL, STRAIGHT_GAP, STRAIGHT_CURVATURE))
 
 
 def smoothness(points: Any, ds: float = RESAMPLE_DS) -> dict[str, float]:

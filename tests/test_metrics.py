@@ -115,8 +115,15 @@ def test_trajectory_metrics_reports_everything():
     assert m["path_length"] == pytest.approx(4.0)
     assert m["turns"] == 0
     assert m["min_clearance"] == pytest.approx(0.3, abs=0.02)
-    for key in ("total_heading_change", "max_curvature", "mean_curvature", "nav2_smoothness",
-                "mean_clearance", "unsafe_fraction", "reason"):
+    for key in (
+        "total_heading_change",
+        "max_curvature",
+        "mean_curvature",
+        "nav2_smoothness",
+        "mean_clearance",
+        "unsafe_fraction",
+        "reason",
+    ):
         assert key in m
     assert trajectory_metrics(poses, grid, 0.2, 0.1, "collision")["collision"]
     pm = path_metrics([[0.5, 0.5], [4.5, 0.5], [4.5, 4.5]], grid)
