@@ -86,13 +86,21 @@ class OccupancyGrid:
         cells = np.ascontiguousarray(cells)
         cells.setflags(write=False)
         object.__setattr__(self, "cells", cells)
-        res = float(self.resolution)
+        try:
+            res = float(self.resolution)
+        except (TypeError, ValueError):
+            res = math.nan
         if not math.isfinite(res) or res <= 0:
-            raise MapError(f"resolution must be a positive number of metres, got {self.resolution!r}")
+            raise MapError(
+                f"resolution must be a positive number of metres, got {self.resolution!r}"
+            )
         object.__setattr__(self, "resolution", res)
-        ox, oy = (float(v) for v in self.origin)
+        try:
+            ox, oy = (float(v) for v in self.origin)
+        except (TypeError, ValueError):
+            ox = oy = math.nan
         if not (math.isfinite(ox) and math.isfinite(oy)):
-            raise MapError(f"origin must be finite, got {self.origin!r}")
+            raise MapError(f"origin must be two finite numbers (x, y), metres, got {self.origin!r}")
         object.__setattr__(self, "origin", (ox, oy))
 
     # ----------------------------------------------------------------- shape and bounds
@@ -175,31 +183,46 @@ class OccupancyGrid:
 
     def is_blocked(self, xy: Any) -> np.ndarray:
         """Whether world points fall in a blocked cell or outside the map."""
+        return self.is_blocked_cell(self._point_cells(xy))
+
+    def _point_cells(self, xy: Any) -> np.ndarray:
+        """Like :meth:`world_to_cell`, but a point inside the bounds always gets a cell of the
+        grid: one exactly on the top or right edge belongs to the first row / last column."""
         p = np.asarray(xy, dtype=float)
         rc = self.world_to_cell(p)
-        # A point exactly on the top or right edge belongs to the last row / column.
-        xmin, ymin, xmax, ymax = self.bounds
-        rc[..., 1] = np.where(p[..., 0] == xmax, self.width - 1, rc[..., 1])
-        rc[..., 0] = np.where(p[..., 1] == ymax, 0, rc[..., 0])
-        return self.is_blocked_cell(rc)
+        inside = self.contains(p)
+        rc[..., 0] = np.where(inside, np.clip(rc[..., 0], 0, self.height - 1), rc[..., 0])
+        rc[..., 1] = np.where(inside, np.clip(rc[..., 1], 0, self.width - 1), rc[..., 1])
+        return rc
 
     def free_cells(self) -> np.ndarray:
         """(N, 2) indices of free cells, row-major order."""
         return np.argwhere(~self.cells)
 
     # ----------------------------------------------------------------- geometry
-    def inflate(self, radius: float) -> OccupancyGrid:
+    def inflate(self, radius: float, outside_blocked: bool = False) -> OccupancyGrid:
         """Cells whose centre lies within ``radius`` metres of a blocked cell become blocked.
 
         The distance is measured from the free cell's centre to the nearest point of the
         blocked cell (a square), so ``radius < resolution / 2`` changes nothing.
+
+        Args:
+            radius: inflation radius, metres (>= 0), typically the robot's radius.
+            outside_blocked: also inflate the map's border, treating the outside as obstacle
+                (as the distance field does), so a robot of this radius centred on any free
+                cell stays inside the map. Off by default (the original behaviour).
         """
         if not math.isfinite(radius) or radius < 0:
             raise MapError(f"inflation radius must be >= 0 metres, got {radius!r}")
-        if radius == 0 or not self.cells.any():
+        if radius == 0 or not (self.cells.any() or outside_blocked):
             return self
         kernel = inflation_kernel(radius / self.resolution)
-        return self.with_cells(ndimage.binary_dilation(self.cells, structure=kernel))
+        if kernel.shape == (1, 1):
+            return self
+        dilated = ndimage.binary_dilation(
+            self.cells, structure=kernel, border_value=1 if outside_blocked else 0
+        )
+        return self.with_cells(dilated)
 
     @cached_property
     def distance_field(self) -> DistanceField:
@@ -248,10 +271,13 @@ class OccupancyGrid:
         return _components(self.cells, corner_cutting)
 
     def connected(self, a: Any, b: Any, corner_cutting: bool = False) -> bool:
-        """Whether the free cells containing world points a and b are connected."""
+        """Whether the free cells containing world points a and b are connected (False when
+        either point lies outside the map)."""
+        if not (self.contains(a) and self.contains(b)):
+            return False
         labels = self.connected_components(corner_cutting)
-        ra, ca = self.world_to_cell(a)
-        rb, cb = self.world_to_cell(b)
+        ra, ca = self._point_cells(a)
+        rb, cb = self._point_cells(b)
         la, lb = labels[ra, ca], labels[rb, cb]
         return bool(la != 0 and la == lb)
 
@@ -271,16 +297,16 @@ class OccupancyGrid:
                 raise MapError(f"{what}: {label} must be two finite numbers (x, y), got {p!r}")
             if not self.contains(arr):
                 raise MapError(
-                    f"{what}: {label} {tuple(arr)} is outside the map {self._describe()}"
+                    f"{what}: {label} {_fmt_point(arr)} is outside the map {self._describe()}"
                 )
             if self.is_blocked(arr):
-                rc = tuple(int(v) for v in self.world_to_cell(arr))
-                raise MapError(f"{what}: {label} {tuple(arr)} lies in blocked cell {rc}")
+                rc = tuple(int(v) for v in self._point_cells(arr))
+                raise MapError(f"{what}: {label} {_fmt_point(arr)} lies in blocked cell {rc}")
             pts.append(arr)
         if not self.connected(pts[0], pts[1], corner_cutting):
             raise MapError(
-                f"{what}: start {tuple(pts[0])} and goal {tuple(pts[1])} are not connected"
-                f" on {self._describe()}"
+                f"{what}: start {_fmt_point(pts[0])} and goal {_fmt_point(pts[1])}"
+                f" are not connected on {self._describe()}"
             )
         return pts[0], pts[1]
 
@@ -294,6 +320,10 @@ class OccupancyGrid:
 
     def __repr__(self) -> str:
         return f"OccupancyGrid{self._describe()}"
+
+
+def _fmt_point(p: np.ndarray) -> str:
+    return "(" + ", ".join(f"{float(v):g}" for v in p) + ")"
 
 
 # --------------------------------------------------------------------- distance field
