@@ -1,0 +1,27 @@
+# PPO on IndoorAGV-v0, rl-zoo3 style: one entry per env id, values as plain YAML (no eval).
+# Keys: the meta keys of planners.learned.META_KEYS, and PPO constructor arguments.
+# Floats need a dot before the exponent (3.0e-4), or YAML reads them as strings.
+IndoorAGV-v0:
+  n_timesteps: 500000
+  policy: MlpPolicy
+  n_envs: 2
+  vec_env: subproc
+  env_kwargs:
+    map: [caves, rectangles]
+  eval_freq: 20000
+  n_eval_episodes: 40
+  checkpoint_freq: 50000
+  n_steps: 1024
+  batch_size: 256
+  n_epochs: 10
+  learning_rate: 3.0e-4
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  policy_kwargs:
+    net_arch: {pi: [128, 128], vf: [128, 128]}
+    activation_fn: tanh
+    log_std_init: -0.5

@@ -1,0 +1,25 @@
+# SAC on IndoorAGV-v0, rl-zoo3 style: one entry per env id, values as plain YAML (no eval).
+# Keys: the meta keys of planners.learned.META_KEYS, and SAC constructor arguments.
+# Floats need a dot before the exponent (3.0e-4), or YAML reads them as strings.
+IndoorAGV-v0:
+  n_timesteps: 150000
+  policy: MlpPolicy
+  n_envs: 2
+  vec_env: subproc
+  env_kwargs:
+    map: [caves, rectangles]
+  eval_freq: 15000
+  n_eval_episodes: 40
+  checkpoint_freq: 50000
+  learning_rate: 7.3e-4
+  buffer_size: 200000
+  learning_starts: 2000
+  batch_size: 256
+  tau: 0.02
+  gamma: 0.99
+  train_freq: 1
+  gradient_steps: 1
+  ent_coef: auto
+  policy_kwargs:
+    net_arch: [128, 128]
+    activation_fn: relu
