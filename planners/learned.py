@@ -271,8 +271,16 @@ META_KEYS: dict[str, str] = {
 }
 REQUIRED_KEYS: tuple[str, ...] = ("n_timesteps", "policy")
 # constructor arguments the training script sets itself
-_RESERVED = {"self", "policy", "env", "verbose", "seed", "tensorboard_log", "device",
-             "_init_setup_model"}
+_RESERVED = {
+    "self",
+    "policy",
+    "env",
+    "verbose",
+    "seed",
+    "tensorboard_log",
+    "device",
+    "_init_setup_model",
+}
 _ACTIVATIONS = ("tanh", "relu", "elu", "leaky_relu", "gelu", "silu")
 
 
@@ -389,8 +397,9 @@ def parse_config(
         eval_env_kwargs=dict(entry.get("eval_env_kwargs", {})),
         eval_freq=_positive_int(entry.get("eval_freq", 10_000), "eval_freq", where),
         n_eval_episodes=_positive_int(entry.get("n_eval_episodes", 20), "n_eval_episodes", where),
-        checkpoint_freq=_positive_int(entry.get("checkpoint_freq", 50_000), "checkpoint_freq",
-                                      where),
+        checkpoint_freq=_positive_int(
+            entry.get("checkpoint_freq", 50_000), "checkpoint_freq", where
+        ),
         curriculum=curriculum,
         hyperparams=hyper,
     )
@@ -453,8 +462,12 @@ def _algo_kwargs(hyper: Mapping[str, Any], where: str) -> dict[str, Any]:
             import torch.nn as nn
 
             pk["activation_fn"] = {
-                "tanh": nn.Tanh, "relu": nn.ReLU, "elu": nn.ELU, "leaky_relu": nn.LeakyReLU,
-                "gelu": nn.GELU, "silu": nn.SiLU,
+                "tanh": nn.Tanh,
+                "relu": nn.ReLU,
+                "elu": nn.ELU,
+                "leaky_relu": nn.LeakyReLU,
+                "gelu": nn.GELU,
+                "silu": nn.SiLU,
             }[act]
         kwargs["policy_kwargs"] = pk
     return kwargs
@@ -539,8 +552,14 @@ def _callbacks(cfg: TrainConfig, out: Path, eval_env: Any, seed: int, total: int
         def _on_training_start(self) -> None:
             from tqdm import tqdm
 
-            self.bar = tqdm(total=total, initial=self.model.num_timesteps, unit="step",
-                            dynamic_ncols=True, mininterval=2.0, file=sys.stderr)
+            self.bar = tqdm(
+                total=total,
+                initial=self.model.num_timesteps,
+                unit="step",
+                dynamic_ncols=True,
+                mininterval=2.0,
+                file=sys.stderr,
+            )
 
         def _on_step(self) -> bool:
             self.bar.update(self.training_env.num_envs)
@@ -564,11 +583,13 @@ def _callbacks(cfg: TrainConfig, out: Path, eval_env: Any, seed: int, total: int
             if due:
                 train_success = (
                     float(np.mean(self.model.ep_success_buffer))
-                    if len(self.model.ep_success_buffer) else math.nan
+                    if len(self.model.ep_success_buffer)
+                    else math.nan
                 )
                 train_return = (
                     float(np.mean([e["r"] for e in self.model.ep_info_buffer]))
-                    if len(self.model.ep_info_buffer) else math.nan
+                    if len(self.model.ep_info_buffer)
+                    else math.nan
                 )
                 row = {
                     "timesteps": self.num_timesteps,
@@ -578,7 +599,8 @@ def _callbacks(cfg: TrainConfig, out: Path, eval_env: Any, seed: int, total: int
                     "eval_return": float(self.last_mean_reward),
                     "eval_success_rate": (
                         float(np.mean(self._is_success_buffer))
-                        if self._is_success_buffer else math.nan
+                        if self._is_success_buffer
+                        else math.nan
                     ),
                     "eval_episode_length": float(np.mean(self.evaluations_length[-1])),
                 }
@@ -703,23 +725,38 @@ def train(
     out.mkdir(parents=True, exist_ok=True)
     (out / "learning_curve.csv").unlink(missing_ok=True) if resume is None else None
     (out / "config.yml").write_text(yaml.safe_dump(cfg.to_dict(), sort_keys=False))
-    (out / "args.json").write_text(json.dumps({
-        "argv": list(argv) if argv is not None else None,
-        "command": " ".join(["python", "scripts/train.py", *(argv or [])]),
-        "algo": cfg.algo, "seed": seed, "resume": str(resume) if resume else None,
-        "train_seed_range": TRAIN_SEEDS, "eval_seed_range": EVAL_SEEDS,
-    }, indent=1))
+    (out / "args.json").write_text(
+        json.dumps(
+            {
+                "argv": list(argv) if argv is not None else None,
+                "command": " ".join(["python", "scripts/train.py", *(argv or [])]),
+                "algo": cfg.algo,
+                "seed": seed,
+                "resume": str(resume) if resume else None,
+                "train_seed_range": TRAIN_SEEDS,
+                "eval_seed_range": EVAL_SEEDS,
+            },
+            indent=1,
+        )
+    )
 
     set_random_seed(seed)
     vec_cls = SubprocVecEnv if (cfg.vec_env == "subproc" and cfg.n_envs > 1) else DummyVecEnv
     monitor = {"info_keywords": ("is_success",)}
     env = make_vec_env(
-        _make_env_fn(cfg.env_kwargs, TRAIN_SEEDS), n_envs=cfg.n_envs, seed=seed,
-        vec_env_cls=vec_cls, monitor_dir=str(out / "monitor"), monitor_kwargs=monitor,
+        _make_env_fn(cfg.env_kwargs, TRAIN_SEEDS),
+        n_envs=cfg.n_envs,
+        seed=seed,
+        vec_env_cls=vec_cls,
+        monitor_dir=str(out / "monitor"),
+        monitor_kwargs=monitor,
     )
     eval_kwargs = dict(cfg.env_kwargs, **cfg.eval_env_kwargs)
     eval_env = make_vec_env(
-        _make_env_fn(eval_kwargs, EVAL_SEEDS), n_envs=1, seed=seed, vec_env_cls=DummyVecEnv,
+        _make_env_fn(eval_kwargs, EVAL_SEEDS),
+        n_envs=1,
+        seed=seed,
+        vec_env_cls=DummyVecEnv,
     )
     cls = _algo_class(cfg.algo)
     try:
@@ -731,21 +768,35 @@ def train(
             model.set_random_seed(seed)
         else:
             kwargs = _algo_kwargs(cfg.hyperparams, "config")
-            model = cls(cfg.policy, env, seed=seed, device="cpu", verbose=verbose,
-                        tensorboard_log=str(out / "tb"), **kwargs)
+            model = cls(
+                cfg.policy,
+                env,
+                seed=seed,
+                device="cpu",
+                verbose=verbose,
+                tensorboard_log=str(out / "tb"),
+                **kwargs,
+            )
         total = cfg.n_timesteps + (model.num_timesteps if resume is not None else 0)
         callbacks = _callbacks(cfg, out, eval_env, seed, total)
         if not progress:
             callbacks = callbacks[1:]
-        model.learn(total_timesteps=cfg.n_timesteps, callback=callbacks,
-                    reset_num_timesteps=resume is None, tb_log_name=cfg.algo)
+        model.learn(
+            total_timesteps=cfg.n_timesteps,
+            callback=callbacks,
+            reset_num_timesteps=resume is None,
+            tb_log_name=cfg.algo,
+        )
         last = out / "last_model.zip"
         model.save(str(last))
         if not (out / MODEL_FILE).exists():  # no evaluation happened: last is the best we have
             model.save(str(out / MODEL_FILE))
         if (out / "learning_curve.csv").exists():
-            plot_learning_curve(out / "learning_curve.csv", out / "learning_curve.png",
-                                f"{cfg.algo.upper()} on {cfg.env_id}")
+            plot_learning_curve(
+                out / "learning_curve.csv",
+                out / "learning_curve.png",
+                f"{cfg.algo.upper()} on {cfg.env_id}",
+            )
         return last
     finally:
         env.close()

@@ -103,8 +103,10 @@ def main(argv: list[str] | None = None) -> int:
         verbose=args.verbose,
         argv=argv,
     )
-    print(f"trained {cfg.algo} for {cfg.n_timesteps} steps; last model: {last}; "
-          f"best model: {out / 'best_model.zip'}")
+    print(
+        f"trained {cfg.algo} for {cfg.n_timesteps} steps; last model: {last}; "
+        f"best model: {out / 'best_model.zip'}"
+    )
     return 0
 
 
