@@ -1,0 +1,695 @@
+"""Grid search baselines: A* (8-connected), Theta* (any-angle) and the exact any-angle
+shortest path on a visibility graph, plus the line-of-sight test every planner here shares.
+
+All planners take an :class:`~iacodwa_gym.maps.OccupancyGrid` and a start and goal in metres,
+and return a :class:`~planners.base.PlanResult`; "no path" is a status, never an exception.
+
+Move model: a cell has up to eight neighbours; straight moves cost one cell side, diagonal moves
+sqrt(2). Without corner cutting (the default) a diagonal move needs both orthogonally adjacent
+cells free, as in the Moving AI benchmarks; with ``corner_cutting=True`` it needs only its two
+end cells free, as in the ACO literature's MATLAB codes.
+
+Line of sight (:func:`segment_free`) is exact: a segment is blocked iff it passes through the
+open interior of a blocked cell, runs along a grid line with blocked cells on both sides, or
+leaves the map. Touching a blocked cell's edge or corner is allowed. Without corner cutting a
+segment may also not pass through a grid vertex where two diagonally opposite cells are
+blocked (squeezing between two blocked cells that touch at a corner): that is the any-angle
+analogue of the forbidden diagonal move. With corner cutting such a squeeze is allowed.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numba import njit
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from iacodwa_gym.maps import (
+    NEIGHBOUR_COSTS,
+    NEIGHBOUR_OFFSETS,
+    MapMeta,
+    OccupancyGrid,
+    neighbour_mask,
+)
+from iacodwa_gym.metrics import count_turns, path_length
+from planners.base import PlanResult, PlanStatus, validate_query
+
+SQRT2 = math.sqrt(2.0)
+_EPS = 1e-9
+
+
+# --------------------------------------------------------------------- config helpers
+def check_bool(owner: str, name: str, value: Any) -> None:
+    """Raise ``ValueError`` unless ``value`` is a bool (used by the planners' configs)."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{owner}: {name} must be True or False, got {value!r}")
+
+
+def check_number(
+    owner: str,
+    name: str,
+    value: Any,
+    low: float | None = None,
+    high: float | None = None,
+    low_open: bool = False,
+    high_open: bool = False,
+    integer: bool = False,
+) -> None:
+    """Raise ``ValueError`` unless ``value`` is a finite number in the given range."""
+    kind = "an integer" if integer else "a number"
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ValueError(f"{owner}: {name} must be {kind}, got {value!r}")
+    if integer and int(value) != value:
+        raise ValueError(f"{owner}: {name} must be {kind}, got {value!r}")
+    v = float(value)
+    if not math.isfinite(v):
+        raise ValueError(f"{owner}: {name} must be finite, got {value!r}")
+    bad = (
+        (low is not None and (v < low or (low_open and v == low)))
+        or (high is not None and (v > high or (high_open and v == high)))
+    )
+    if bad:
+        lo = "-inf" if low is None else f"{low:g}"
+        hi = "inf" if high is None else f"{high:g}"
+        interval = f"{'(' if low_open else '['}{lo}, {hi}{')' if high_open else ']'}"
+        raise ValueError(f"{owner}: {name} must lie in {interval}, got {value!r}")
+
+
+def config_dict(config: Any) -> dict[str, Any]:
+    """A planner config as a plain dict (JSON-ready)."""
+    return {f.name: getattr(config, f.name) for f in fields(config)}
+
+
+# --------------------------------------------------------------------- line of sight
+@njit(cache=True)
+def _blocked(cells: np.ndarray, r: int, c: int) -> bool:
+    h, w = cells.shape
+    if r < 0 or r >= h or c < 0 or c >= w:
+        return True
+    return cells[r, c]
+
+
+@njit(cache=True)
+def _squeeze(cells: np.ndarray, ku: int, kw: int) -> bool:
+    """Whether grid vertex (ku, kw) joins two diagonally opposite blocked cells."""
+    nw = _blocked(cells, kw - 1, ku - 1)
+    ne = _blocked(cells, kw - 1, ku)
+    sw = _blocked(cells, kw, ku - 1)
+    se = _blocked(cells, kw, ku)
+    return (nw and se) or (ne and sw)
+
+
+@njit(cache=True)
+def _segment_free(
+    cells: np.ndarray, u0: float, w0: float, u1: float, w1: float, corner_cutting: bool
+) -> bool:
+    """Exact line of sight in grid coordinates (u = column axis, w = rows from the top).
+
+    The segment is split at its grid-line crossings into pieces, each inside one cell or lying
+    on one grid line; every piece and (without corner cutting) every grid vertex strictly
+    inside the segment is checked.
+    """
+    h, w = cells.shape
+    eps = 1e-9
+    if min(u0, u1) < -eps or max(u0, u1) > w + eps or min(w0, w1) < -eps or max(w0, w1) > h + eps:
+        return False
+    du = u1 - u0
+    dw = w1 - w0
+    if du == 0.0 and dw == 0.0:
+        if abs(u0 - round(u0)) < eps or abs(w0 - round(w0)) < eps:
+            return True  # a point on a grid line: touching is allowed
+        return not _blocked(cells, int(math.floor(w0)), int(math.floor(u0)))
+    on_u_line = du == 0.0 and abs(u0 - round(u0)) < eps  # along the vertical line u = k
+    on_w_line = dw == 0.0 and abs(w0 - round(w0)) < eps  # along the horizontal line w = k
+    if du > 0:
+        tu = (math.floor(u0 + eps) + 1 - u0) / du
+        step_tu = 1.0 / du
+    elif du < 0:
+        tu = (math.ceil(u0 - eps) - 1 - u0) / du
+        step_tu = -1.0 / du
+    else:
+        tu = 2.0
+        step_tu = 2.0
+    if dw > 0:
+        tw = (math.floor(w0 + eps) + 1 - w0) / dw
+        step_tw = 1.0 / dw
+    elif dw < 0:
+        tw = (math.ceil(w0 - eps) - 1 - w0) / dw
+        step_tw = -1.0 / dw
+    else:
+        tw = 2.0
+        step_tw = 2.0
+    t = 0.0
+    while t < 1.0 - eps:
+        t_next = min(tu, tw, 1.0)
+        if t_next - t > eps:
+            tm = 0.5 * (t + t_next)
+            um = u0 + tm * du
+            wm = w0 + tm * dw
+            if on_u_line:
+                k = int(round(u0))
+                r = int(math.floor(wm))
+                if _blocked(cells, r, k - 1) and _blocked(cells, r, k):
+                    return False
+            elif on_w_line:
+                k = int(round(w0))
+                c = int(math.floor(um))
+                if _blocked(cells, k - 1, c) and _blocked(cells, k, c):
+                    return False
+            elif _blocked(cells, int(math.floor(wm)), int(math.floor(um))):
+                return False
+        hit_u = tu <= t_next + eps
+        hit_w = tw <= t_next + eps
+        if hit_u:
+            tu += step_tu
+        if hit_w:
+            tw += step_tw
+        t = t_next
+        if t >= 1.0 - eps:
+            break
+        # A grid vertex strictly inside the segment.
+        if not corner_cutting and (
+            (hit_u and hit_w) or (on_u_line and hit_w) or (on_w_line and hit_u)
+        ):
+            ku = int(round(u0 + t * du))
+            kw = int(round(w0 + t * dw))
+            if _squeeze(cells, ku, kw):
+                return False
+    return True
+
+
+@njit(cache=True)
+def _polyline_free(cells: np.ndarray, uw: np.ndarray, corner_cutting: bool) -> bool:
+    for i in range(uw.shape[0] - 1):
+        if not _segment_free(
+            cells, uw[i, 0], uw[i, 1], uw[i + 1, 0], uw[i + 1, 1], corner_cutting
+        ):
+            return False
+    return True
+
+
+def to_grid_coords(grid: OccupancyGrid, xy: Any) -> np.ndarray:
+    """World points (metres) to continuous grid coordinates (u = columns, w = rows from top)."""
+    p = np.asarray(xy, dtype=float)
+    u = (p[..., 0] - grid.origin[0]) / grid.resolution
+    w = grid.height - (p[..., 1] - grid.origin[1]) / grid.resolution
+    return np.stack([u, w], axis=-1)
+
+
+def segment_free(grid: OccupancyGrid, a: Any, b: Any, corner_cutting: bool = False) -> bool:
+    """Whether the segment between world points ``a`` and ``b`` (metres) is collision-free.
+
+    See the module docstring for the exact rule; it agrees with
+    ``grid.line_of_sight`` except that it also rejects segments running along a grid line
+    between two blocked cells and, without corner cutting, squeezes through a vertex shared
+    by two diagonally touching blocked cells.
+    """
+    uw = to_grid_coords(grid, np.array([a, b], dtype=float))
+    return bool(_segment_free(grid.cells, uw[0, 0], uw[0, 1], uw[1, 0], uw[1, 1], corner_cutting))
+
+
+def polyline_free(grid: OccupancyGrid, points: Any, corner_cutting: bool = False) -> bool:
+    """Whether every segment of a polyline in metres passes :func:`segment_free`."""
+    p = np.asarray(points, dtype=float)
+    if p.ndim != 2 or p.shape[1] != 2:
+        raise ValueError(f"points must have shape (N, 2), got {p.shape}")
+    if len(p) == 0:
+        return True
+    uw = np.ascontiguousarray(to_grid_coords(grid, p))
+    if len(p) == 1:
+        return bool(_segment_free(grid.cells, uw[0, 0], uw[0, 1], uw[0, 0], uw[0, 1], True))
+    return bool(_polyline_free(grid.cells, uw, corner_cutting))
+
+
+# --------------------------------------------------------------------- graph helpers
+def neighbour_table(cells: np.ndarray, corner_cutting: bool) -> np.ndarray:
+    """``nbr[n, k]``: flat index of the cell reached from flat cell ``n`` by move ``k``
+    (``NEIGHBOUR_OFFSETS[k]``), or -1 where the move is not allowed."""
+    h, w = cells.shape
+    mask = neighbour_mask(cells, corner_cutting).reshape(h * w, 8)
+    flat = np.arange(h * w, dtype=np.int64)[:, None]
+    step = NEIGHBOUR_OFFSETS[:, 0] * w + NEIGHBOUR_OFFSETS[:, 1]
+    return np.where(mask, flat + step[None, :], -1).astype(np.int64)
+
+
+@njit(cache=True)
+def _less(f: np.ndarray, h: np.ndarray, a: int, b: int) -> bool:
+    return f[a] < f[b] or (f[a] == f[b] and h[a] < h[b])
+
+
+@njit(cache=True)
+def _sift_up(heap: np.ndarray, pos: np.ndarray, f: np.ndarray, h: np.ndarray, i: int) -> None:
+    v = heap[i]
+    while i > 0:
+        parent = (i - 1) // 2
+        u = heap[parent]
+        if not _less(f, h, v, u):
+            break
+        heap[i] = u
+        pos[u] = i
+        i = parent
+    heap[i] = v
+    pos[v] = i
+
+
+@njit(cache=True)
+def _pop(heap: np.ndarray, pos: np.ndarray, f: np.ndarray, h: np.ndarray, size: int) -> int:
+    """Remove and return the top of a heap holding ``size`` entries."""
+    top = heap[0]
+    pos[top] = -2  # closed
+    size -= 1
+    if size == 0:
+        return top
+    v = heap[size]
+    i = 0
+    while True:
+        c = 2 * i + 1
+        if c >= size:
+            break
+        if c + 1 < size and _less(f, h, heap[c + 1], heap[c]):
+            c += 1
+        if not _less(f, h, heap[c], v):
+            break
+        heap[i] = heap[c]
+        pos[heap[i]] = i
+        i = c
+    heap[i] = v
+    pos[v] = i
+    return top
+
+
+@njit(cache=True)
+def _search(
+    nbr: np.ndarray,
+    step_cost: np.ndarray,
+    cells: np.ndarray,
+    s: int,
+    t: int,
+    any_angle: bool,
+    corner_cutting: bool,
+) -> np.ndarray:
+    """A* (``any_angle=False``, octile heuristic) or Theta* (Euclidean heuristic); returns the
+    parent array (-1 for cells never reached; ``parent[s] == s``)."""
+    n = nbr.shape[0]
+    width = cells.shape[1]
+    g = np.full(n, np.inf)
+    f = np.full(n, np.inf)
+    hh = np.zeros(n)
+    parent = np.full(n, -1, dtype=np.int64)
+    pos = np.full(n, -1, dtype=np.int64)  # -1 never queued, -2 closed, else heap index
+    heap = np.empty(n, dtype=np.int64)
+    tr = t // width
+    tc = t % width
+    g[s] = 0.0
+    parent[s] = s
+    dr = abs(s // width - tr)
+    dc = abs(s % width - tc)
+    if any_angle:
+        hh[s] = math.sqrt(dr * dr + dc * dc)
+    else:
+        hh[s] = (SQRT2 - 1.0) * min(dr, dc) + max(dr, dc)
+    f[s] = hh[s]
+    heap[0] = s
+    pos[s] = 0
+    size = 1
+    while size > 0:
+        u = _pop(heap, pos, f, hh, size)
+        size -= 1
+        if u == t:
+            break
+        p = parent[u]
+        pr = p // width
+        pc = p % width
+        for k in range(8):
+            v = nbr[u, k]
+            if v < 0 or pos[v] == -2:
+                continue
+            vr = v // width
+            vc = v % width
+            if any_angle and p != u and _segment_free(
+                cells, pc + 0.5, pr + 0.5, vc + 0.5, vr + 0.5, corner_cutting
+            ):
+                ng = g[p] + math.sqrt((vr - pr) ** 2 + (vc - pc) ** 2)
+                np_ = p
+            else:
+                ng = g[u] + step_cost[k]
+                np_ = u
+            if ng < g[v] - 1e-12:
+                g[v] = ng
+                parent[v] = np_
+                if pos[v] == -1:
+                    dr = abs(vr - tr)
+                    dc = abs(vc - tc)
+                    if any_angle:
+                        hh[v] = math.sqrt(dr * dr + dc * dc)
+                    else:
+                        hh[v] = (SQRT2 - 1.0) * min(dr, dc) + max(dr, dc)
+                    f[v] = ng + hh[v]
+                    heap[size] = v
+                    pos[v] = size
+                    size += 1
+                    _sift_up(heap, pos, f, hh, size - 1)
+                else:
+                    f[v] = ng + hh[v]
+                    _sift_up(heap, pos, f, hh, pos[v])
+    return parent
+
+
+def _trace(parent: np.ndarray, s: int, t: int) -> np.ndarray:
+    if parent[t] < 0:
+        return np.zeros(0, dtype=np.int64)
+    out = [t]
+    while out[-1] != s:
+        out.append(int(parent[out[-1]]))
+    return np.array(out[::-1], dtype=np.int64)
+
+
+# --------------------------------------------------------------------- results
+def cells_to_polyline(
+    grid: OccupancyGrid, cells_rc: np.ndarray, start: np.ndarray, goal: np.ndarray
+) -> np.ndarray:
+    """Centres of a cell path in metres, with the exact start and goal at its ends.
+
+    The exact start (goal) is prepended (appended) only where it differs from its cell's
+    centre, so the first and last segments stay inside one cell and cannot cut a corner.
+    """
+    pts = grid.cell_to_world(cells_rc) if len(cells_rc) else np.zeros((0, 2))
+    parts = []
+    if len(pts) == 0 or not np.allclose(pts[0], start, atol=1e-12):
+        parts.append(start[None, :])
+    parts.append(pts)
+    if len(pts) == 0 or not np.allclose(pts[-1], goal, atol=1e-12):
+        parts.append(goal[None, :])
+    out = np.concatenate(parts, axis=0)
+    if len(out) == 2 and np.allclose(out[0], out[1], atol=1e-12):
+        out = out[:1]
+    return out
+
+
+def found_result(
+    path: np.ndarray,
+    t0: float,
+    corner_cutting: bool,
+    grid_path: np.ndarray | None = None,
+    key_nodes: np.ndarray | None = None,
+    history: np.ndarray | None = None,
+    iterations_to_best: int = 0,
+    message: str = "",
+) -> PlanResult:
+    """A FOUND result with length and turns from ``iacodwa_gym.metrics``."""
+    return PlanResult(
+        PlanStatus.FOUND,
+        path=np.asarray(path, dtype=float),
+        length=path_length(path) if len(path) > 1 else 0.0,
+        turns=count_turns(path) if len(path) > 2 else 0,
+        grid_path=np.zeros((0, 2), dtype=np.int64) if grid_path is None else grid_path,
+        key_nodes=np.zeros((0, 2)) if key_nodes is None else key_nodes,
+        history=np.zeros(0) if history is None else history,
+        iterations_to_best=iterations_to_best,
+        time_s=time.perf_counter() - t0,
+        message=message or f"corner_cutting={corner_cutting}",
+        corner_cutting=corner_cutting,
+    )
+
+
+def failed_result(result: PlanResult, t0: float) -> PlanResult:
+    """Stamp the wall time on a failed result from :func:`~planners.base.validate_query`."""
+    result.time_s = time.perf_counter() - t0
+    return result
+
+
+# --------------------------------------------------------------------- A* and Theta*
+@dataclass(frozen=True)
+class GridSearchConfig:
+    """Options of A* and Theta*.
+
+    Attributes:
+        corner_cutting: allow diagonal moves past a blocked corner cell.
+        key_nodes: shorten the path with the key-node strategy (Section 3.2.4).
+    """
+
+    corner_cutting: bool = False
+    key_nodes: bool = False
+
+    def __post_init__(self) -> None:
+        check_bool(type(self).__name__, "corner_cutting", self.corner_cutting)
+        check_bool(type(self).__name__, "key_nodes", self.key_nodes)
+
+
+class _GridSearch:
+    any_angle = False
+
+    def __init__(self, config: GridSearchConfig | None = None) -> None:
+        self.config = GridSearchConfig() if config is None else config
+        if not isinstance(self.config, GridSearchConfig):
+            raise TypeError(f"config must be a GridSearchConfig, got {type(config).__name__}")
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self.config})"
+
+    def plan(self, grid: OccupancyGrid, start: Any, goal: Any) -> PlanResult:
+        """Plan from ``start`` to ``goal`` (metres) on ``grid``."""
+        from planners.key_nodes import key_nodes
+
+        t0 = time.perf_counter()
+        cc = self.config.corner_cutting
+        pts, failed = validate_query(grid, start, goal, corner_cutting=cc)
+        if failed is not None:
+            return failed_result(failed, t0)
+        s_pt, g_pt = pts
+        cells_rc = grid_search_cells(grid, s_pt, g_pt, cc, self.any_angle)
+        if cells_rc is None:  # unreachable despite the connectivity check: cannot happen
+            return failed_result(
+                PlanResult(PlanStatus.NO_PATH, message="search exhausted", corner_cutting=cc), t0
+            )
+        path = cells_to_polyline(grid, cells_rc, s_pt, g_pt)
+        keys = None
+        if self.config.key_nodes:
+            keys = key_nodes(grid, path, corner_cutting=cc)
+            path = keys
+        return found_result(path, t0, cc, grid_path=cells_rc, key_nodes=keys)
+
+
+def grid_search_cells(
+    grid: OccupancyGrid,
+    start: np.ndarray,
+    goal: np.ndarray,
+    corner_cutting: bool = False,
+    any_angle: bool = False,
+) -> np.ndarray | None:
+    """Cells (row, col) of an A* (or Theta*, ``any_angle=True``) path between the cells
+    containing world points ``start`` and ``goal``; None if unreachable.
+
+    For Theta* consecutive cells are the path's vertices (joined by line of sight), not
+    neighbours.
+    """
+    h, w = grid.shape
+    sr, sc = (int(v) for v in grid.world_to_cell(start))
+    tr, tc = (int(v) for v in grid.world_to_cell(goal))
+    s = sr * w + sc
+    t = tr * w + tc
+    if s == t:
+        return np.array([[sr, sc]], dtype=np.int64)
+    nbr = neighbour_table(grid.cells, corner_cutting)
+    parent = _search(nbr, NEIGHBOUR_COSTS, grid.cells, s, t, any_angle, corner_cutting)
+    flat = _trace(parent, s, t)
+    if len(flat) == 0:
+        return None
+    return np.stack([flat // w, flat % w], axis=1)
+
+
+class AStar(_GridSearch):
+    """A* on the 8-connected grid with the octile heuristic (optimal for that move model)."""
+
+    any_angle = False
+
+
+class ThetaStar(_GridSearch):
+    """Basic Theta* (Nash et al. 2007): A* whose cells may take their grandparent as parent
+    where line of sight allows; any-angle, never longer than the 8-connected optimum."""
+
+    any_angle = True
+
+
+# --------------------------------------------------------------------- visibility graph
+@dataclass(frozen=True)
+class VisibilityConfig:
+    """Options of the visibility-graph planner.
+
+    Attributes:
+        corner_cutting: allow squeezing between two blocked cells touching at a corner.
+    """
+
+    corner_cutting: bool = False
+
+    def __post_init__(self) -> None:
+        check_bool(type(self).__name__, "corner_cutting", self.corner_cutting)
+
+
+def corner_vertices(cells: np.ndarray, corner_cutting: bool = False) -> np.ndarray:
+    """Grid vertices (u, w) where a shortest any-angle path can bend.
+
+    These are the convex corners of the obstacles: vertices with exactly one blocked cell among
+    the four around them (the map's outside counts as blocked); with corner cutting also the
+    vertices shared by exactly two diagonally opposite blocked cells.
+    """
+    p = np.pad(cells, 1, constant_values=True)
+    nw, ne, sw, se = p[:-1, :-1], p[:-1, 1:], p[1:, :-1], p[1:, 1:]
+    count = nw.astype(int) + ne + sw + se
+    keep = count == 1
+    if corner_cutting:
+        keep |= (count == 2) & ((nw & se) | (ne & sw))
+    kw, ku = np.nonzero(keep)  # vertex (ku, kw) sits at padded index [kw, ku]
+    return np.stack([ku, kw], axis=1).astype(float)
+
+
+@njit(cache=True)
+def _visibility_edges(
+    cells: np.ndarray, nodes: np.ndarray, corner_cutting: bool
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    n = nodes.shape[0]
+    cap = 1024
+    ii = np.empty(cap, dtype=np.int64)
+    jj = np.empty(cap, dtype=np.int64)
+    ww = np.empty(cap)
+    m = 0
+    for i in range(n):
+        for j in range(i + 1, n):
+            if _segment_free(
+                cells, nodes[i, 0], nodes[i, 1], nodes[j, 0], nodes[j, 1], corner_cutting
+            ):
+                if m == cap:
+                    cap *= 2
+                    ii2 = np.empty(cap, dtype=np.int64)
+                    jj2 = np.empty(cap, dtype=np.int64)
+                    ww2 = np.empty(cap)
+                    ii2[:m] = ii[:m]
+                    jj2[:m] = jj[:m]
+                    ww2[:m] = ww[:m]
+                    ii, jj, ww = ii2, jj2, ww2
+                ii[m] = i
+                jj[m] = j
+                ww[m] = math.hypot(nodes[i, 0] - nodes[j, 0], nodes[i, 1] - nodes[j, 1])
+                m += 1
+    return ii[:m], jj[:m], ww[:m]
+
+
+class VisibilityGraph:
+    """Exact any-angle shortest path: Dijkstra on the visibility graph of the start, the goal
+    and the obstacles' convex corners (:func:`corner_vertices`), joined by :func:`segment_free`.
+
+    A reference for the other planners, not a fast one: it tests every pair of nodes,
+    O(V^2) line-of-sight checks.
+    """
+
+    def __init__(self, config: VisibilityConfig | None = None) -> None:
+        self.config = VisibilityConfig() if config is None else config
+        if not isinstance(self.config, VisibilityConfig):
+            raise TypeError(f"config must be a VisibilityConfig, got {type(config).__name__}")
+
+    def __repr__(self) -> str:
+        return f"VisibilityGraph({self.config})"
+
+    def plan(self, grid: OccupancyGrid, start: Any, goal: Any) -> PlanResult:
+        """Plan from ``start`` to ``goal`` (metres) on ``grid``."""
+        t0 = time.perf_counter()
+        cc = self.config.corner_cutting
+        pts, failed = validate_query(grid, start, goal, corner_cutting=cc)
+        if failed is not None:
+            return failed_result(failed, t0)
+        s_pt, g_pt = pts
+        ends = to_grid_coords(grid, np.array([s_pt, g_pt]))
+        nodes = np.ascontiguousarray(np.concatenate([ends, corner_vertices(grid.cells, cc)]))
+        ii, jj, ww = _visibility_edges(grid.cells, nodes, cc)
+        n = len(nodes)
+        # Tiny positive floor: csgraph treats explicit zeros as missing edges.
+        adj = csr_matrix((np.maximum(ww, 1e-300), (ii, jj)), shape=(n, n))
+        dist, pred = dijkstra(adj, directed=False, indices=0, return_predecessors=True)
+        if not math.isfinite(dist[1]):
+            return failed_result(
+                PlanResult(PlanStatus.NO_PATH, message="no visible route", corner_cutting=cc), t0
+            )
+        order = [1]
+        while order[-1] != 0:
+            order.append(int(pred[order[-1]]))
+        uw = nodes[order[::-1]]
+        x = grid.origin[0] + uw[:, 0] * grid.resolution
+        y = grid.origin[1] + (grid.height - uw[:, 1]) * grid.resolution
+        path = np.stack([x, y], axis=1)
+        path[0], path[-1] = s_pt, g_pt
+        if len(path) == 2 and np.allclose(path[0], path[1], atol=1e-12):
+            path = path[:1]
+        return found_result(path, t0, cc, key_nodes=path.copy())
+
+
+# --------------------------------------------------------------------- Moving AI files
+@dataclass(frozen=True)
+class Scenario:
+    """One line of a Moving AI ``.scen`` file (cells: x = column, y = row from the top)."""
+
+    bucket: int
+    map_name: str
+    width: int
+    height: int
+    start_xy: tuple[int, int]
+    goal_xy: tuple[int, int]
+    optimal_length: float
+
+    def start_goal_m(self, grid: OccupancyGrid) -> tuple[tuple[float, float], tuple[float, float]]:
+        """Start and goal as world points (metres) at the centres of their cells on ``grid``."""
+        s = grid.cell_to_world((self.start_xy[1], self.start_xy[0]))
+        g = grid.cell_to_world((self.goal_xy[1], self.goal_xy[0]))
+        return (float(s[0]), float(s[1])), (float(g[0]), float(g[1]))
+
+
+def read_scen(path: str | Path) -> list[Scenario]:
+    """Parse a Moving AI scenario file (``version 1`` header, tab-separated lines).
+
+    Raises:
+        ValueError: naming the file and line of a malformed entry.
+    """
+    p = Path(path)
+    try:
+        lines = p.read_text().replace("\r", "").splitlines()
+    except OSError as err:
+        raise ValueError(f"cannot read scenario file {p}: {err}") from err
+    out = []
+    for no, line in enumerate(lines, start=1):
+        if not line.strip() or line.lower().startswith("version"):
+            continue
+        parts = line.split("\t") if "\t" in line else line.split()
+        if len(parts) != 9:
+            raise ValueError(f"{p}:{no}: expected 9 fields, got {len(parts)}: {line!r}")
+        try:
+            b, mw, mh, sx, sy, gx, gy = (int(parts[i]) for i in (0, 2, 3, 4, 5, 6, 7))
+            opt = float(parts[8])
+        except ValueError as err:
+            raise ValueError(f"{p}:{no}: malformed number in {line!r}") from err
+        out.append(Scenario(b, parts[1], mw, mh, (sx, sy), (gx, gy), opt))
+    return out
+
+
+def read_movingai_map(path: str | Path) -> OccupancyGrid:
+    """Read a Moving AI ``.map`` file onto a 1 m grid (``.``, ``G``, ``S`` free; others blocked)."""
+    p = Path(path)
+    try:
+        lines = p.read_text().replace("\r", "").splitlines()
+    except OSError as err:
+        raise ValueError(f"cannot read map file {p}: {err}") from err
+    try:
+        h = int(next(ln.split()[1] for ln in lines[:4] if ln.startswith("height")))
+        w = int(next(ln.split()[1] for ln in lines[:4] if ln.startswith("width")))
+        first = lines.index("map") + 1
+    except (StopIteration, ValueError, IndexError) as err:
+        raise ValueError(f"{p}: not a Moving AI map (need height, width and 'map' lines)") from err
+    rows = lines[first : first + h]
+    if len(rows) != h or any(len(r) < w for r in rows):
+        raise ValueError(f"{p}: expected {h} rows of {w} characters after 'map'")
+    arr = np.array([list(r[:w]) for r in rows])
+    return OccupancyGrid(~np.isin(arr, [".", "G", "S"]), 1.0, (0.0, 0.0), MapMeta(name=p.stem))
