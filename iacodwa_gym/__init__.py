@@ -1,6 +1,33 @@
 """iacodwa_gym: IndoorAGV-v0, a Gymnasium benchmark for indoor AGV navigation on grid maps."""
 
-from iacodwa_gym.maps import MapError, MapMeta, OccupancyGrid
+from typing import Any
 
-__all__ = ["MapError", "MapMeta", "OccupancyGrid"]
+from iacodwa_gym.maps import MapError, MapMeta, OccupancyGrid
+from iacodwa_gym.registration import ENV_ID, register_envs
+
+register_envs()
+
+# The env pulls in pymunk; it is imported on first use of these names.
+_LAZY = {
+    "IndoorAGVEnv": "iacodwa_gym.env",
+    "EnvConfig": "iacodwa_gym.env",
+    "RewardWeights": "iacodwa_gym.env",
+    "ConfigError": "iacodwa_gym.env",
+    "RobotPreset": "iacodwa_gym.robot",
+    "PRESETS": "iacodwa_gym.robot",
+    "get_preset": "iacodwa_gym.robot",
+    "SensorConfig": "iacodwa_gym.sensors",
+    "get_sensor": "iacodwa_gym.sensors",
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'iacodwa_gym' has no attribute {name!r}")
+
+
+__all__ = ["ENV_ID", "MapError", "MapMeta", "OccupancyGrid", *_LAZY]
 __version__ = "0.1.0"

@@ -1,0 +1,19 @@
+"""Registration of IndoorAGV-v0 with Gymnasium (run on ``import iacodwa_gym``).
+
+Gymnasium 1.x has no entry-point plugins: importing the package registers the id, and
+``gym.make("iacodwa_gym:IndoorAGV-v0")`` imports the package first, so both spellings work.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+
+ENV_ID = "IndoorAGV-v0"
+ENTRY_POINT = "iacodwa_gym.env:IndoorAGVEnv"
+
+
+def register_envs() -> None:
+    """Register ``IndoorAGV-v0`` once (idempotent; the env truncates episodes itself)."""
+    if ENV_ID in gym.registry:
+        return
+    gym.register(id=ENV_ID, entry_point=ENTRY_POINT, max_episode_steps=None)
