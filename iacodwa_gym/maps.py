@@ -83,7 +83,8 @@ class OccupancyGrid:
             if not np.isin(cells, (0, 1)).all():
                 raise MapError("cells must be boolean or 0/1 (1 = blocked)")
             cells = cells.astype(bool)
-        cells = np.ascontiguousarray(cells)
+        # Always a private copy: freezing the caller's own array would be a side effect.
+        cells = np.array(cells, dtype=bool, order="C", copy=True)
         cells.setflags(write=False)
         object.__setattr__(self, "cells", cells)
         try:
@@ -487,3 +488,16 @@ def _segment_clear(cells: np.ndarray, u0: float, w0: float, u1: float, w1: float
             tw += step_tw
         t = t_next
     return True
+
+
+# --------------------------------------------------------------------- loaders and savers
+# They live in map_io.py (imported last: it builds on the classes above) and are re-exported
+# here, so ``from iacodwa_gym.maps import load_map`` works.
+from iacodwa_gym.map_io import (  # noqa: E402, F401 (re-exports)
+    list_maps,
+    load_map,
+    meta_path,
+    save_map,
+    save_meta,
+    shipped_map_path,
+)
