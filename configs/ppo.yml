@@ -2,15 +2,21 @@
 # Keys: the meta keys of planners.learned.META_KEYS, and PPO constructor arguments.
 # Floats need a dot before the exponent (3.0e-4), or YAML reads them as strings.
 IndoorAGV-v0:
-  n_timesteps: 500000
+  n_timesteps: 700000
   policy: MlpPolicy
   n_envs: 2
   vec_env: subproc
   env_kwargs:
-    map: [caves, rectangles]
-  eval_freq: 20000
-  n_eval_episodes: 40
+    # families drawn uniformly from the list each episode: duplicates weight them
+    map: [caves, caves, rectangles, rectangles, rooms]
+    map_size: [[20, 30], [20, 30]]   # rows and columns drawn in [20, 30] per episode
+  eval_env_kwargs:
+    map: [caves, rectangles]          # the target: unseen caves and rectangles, 20-30 cells
+  eval_freq: 25000
+  n_eval_episodes: 20
   checkpoint_freq: 50000
+  # open maps first: clutter rises from difficulty 0.5 to 1 over the first 30% of the run
+  curriculum: {start: 0.5, end: 1.0, fraction: 0.3}
   n_steps: 1024
   batch_size: 256
   n_epochs: 10

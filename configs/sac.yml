@@ -7,13 +7,17 @@ IndoorAGV-v0:
   n_envs: 2
   vec_env: subproc
   env_kwargs:
-    map: [caves, rectangles]
-  eval_freq: 15000
-  n_eval_episodes: 40
+    # families drawn uniformly from the list each episode: duplicates weight them
+    map: [caves, caves, rectangles, rectangles, rooms]
+    map_size: [[20, 30], [20, 30]]   # rows and columns drawn in [20, 30] per episode
+  eval_env_kwargs:
+    map: [caves, rectangles]          # the target: unseen caves and rectangles, 20-30 cells
+  eval_freq: 10000
+  n_eval_episodes: 20
   checkpoint_freq: 50000
   learning_rate: 7.3e-4
   buffer_size: 200000
-  learning_starts: 2000
+  learning_starts: 5000
   batch_size: 256
   tau: 0.02
   gamma: 0.99

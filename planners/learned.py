@@ -155,29 +155,61 @@ class LearnedPolicy(Policy):
 
 
 def _families(map_spec: Any) -> tuple[str, ...] | None:
-    """The families a map spec randomises over, or None for a fixed map / single family."""
+    """The families a map spec randomises over, or None for a fixed map."""
+    from iacodwa_gym.generators import GENERATORS
+
     if isinstance(map_spec, str) and map_spec == "mixed":
         return MIXED_FAMILIES
+    if isinstance(map_spec, str) and map_spec in GENERATORS:
+        return (map_spec,)
     if isinstance(map_spec, (list, tuple)):
         if len(map_spec) == 0:
             raise ValueError("map: an empty list of generator families")
+        bad = [m for m in map_spec if m not in GENERATORS]
+        if bad:
+            raise ValueError(
+                f"map: unknown generator famil{'y' if len(bad) == 1 else 'ies'} "
+                f"{', '.join(map(repr, bad))}; valid families: {', '.join(GENERATORS)}"
+            )
         return tuple(str(m) for m in map_spec)
     return None
+
+
+def _size_spec(size: Any) -> Any:
+    """YAML lists -> the generators' size tuples: n, [rows, cols] or [[rmin, rmax], [cmin, cmax]]."""
+    if isinstance(size, list):
+        return tuple(_size_spec(s) for s in size)
+    return size
+
+
+#: Curriculum: generator keyword -> (value at difficulty 0, value at difficulty 1). The
+#: generators expose no difficulty of their own; these knobs set how cluttered a map is.
+#: Difficulty 1 is each family's default (or the configured value).
+CURRICULUM_KNOBS: dict[str, tuple[str, float, float]] = {
+    "rectangles": ("density", 0.05, 0.2),
+    "caves": ("fill", 0.30, 0.45),
+}
 
 
 class RandomMapEnv(gym.Env):
     """IndoorAGV-v0 with a fresh map, start and goal every episode, across generator families.
 
     Each ``reset`` draws, from this wrapper's own ``np_random``, a family (uniformly from
-    ``map``) and a reset seed in ``seed_range``, and resets that family's env with it; the env
-    then generates the map and samples start and goal from that seed. Training and evaluation use
-    disjoint seed ranges (``TRAIN_SEEDS``, ``EVAL_SEEDS``), so evaluation maps are held apart.
+    ``map``) and an episode seed in ``seed_range``; the map is generated from that seed
+    (``iacodwa_gym.generators.generate``, start and goal in its metadata) and handed to the env
+    as the ``map`` reset option, with the same seed for the env's own draws (the heading).
+    Training and evaluation use disjoint seed ranges (``TRAIN_SEEDS``, ``EVAL_SEEDS``), so the
+    evaluation maps are held apart from the training maps.
 
     Args:
-        map: a family name, ``"mixed"`` (all of ``MIXED_FAMILIES``), a list of families, or any
-            fixed map the env accepts.
-        seed_range: ``[low, high)`` for the per-episode reset seeds.
-        **env_kwargs: the other IndoorAGV-v0 keywords (map_size, robot, n_beams, ...).
+        map: a family name, ``"mixed"`` (all of ``MIXED_FAMILIES``), a list of families, or a
+            fixed map the env accepts (then only start/goal vary, as the env draws them).
+        map_size: generated map size in cells: ``n``, ``[rows, cols]``, or
+            ``[[rmin, rmax], [cmin, cmax]]`` to draw rows and columns per episode (inclusive).
+        generator_kwargs: ``{family: {keyword: value}}`` passed to that family's generator.
+        seed_range: ``[low, high)`` for the episode seeds.
+        **env_kwargs: the other IndoorAGV-v0 keywords (robot, n_beams, reward_weights, ...),
+            validated by the env.
     """
 
     metadata = {"render_modes": []}
@@ -185,6 +217,8 @@ class RandomMapEnv(gym.Env):
     def __init__(
         self,
         map: Any = "mixed",
+        map_size: Any = 20,
+        generator_kwargs: Mapping[str, Mapping[str, Any]] | None = None,
         seed_range: tuple[int, int] = TRAIN_SEEDS,
         **env_kwargs: Any,
     ) -> None:
@@ -194,63 +228,73 @@ class RandomMapEnv(gym.Env):
         if not 0 <= low < high:
             raise ValueError(f"seed_range must satisfy 0 <= low < high, got {seed_range}")
         self.seed_range = (low, high)
-        families = _families(map)
-        self.families: tuple[Any, ...] = families if families is not None else (map,)
-        self.env_kwargs = dict(env_kwargs)
-        self.difficulty: float | None = None
-        self._envs: dict[int, gym.Env] = {}
-        self.current = self._env(0)
-        self.family = self.families[0]
-        self.observation_space = self.current.observation_space
-        self.action_space = self.current.action_space
-        for i in range(1, len(self.families)):
-            other = self._env(i)
-            if other.observation_space != self.observation_space:
+        self.families = _families(map)
+        self.map_size = _size_spec(map_size)
+        self.generator_kwargs = {k: dict(v) for k, v in (generator_kwargs or {}).items()}
+        if self.families is not None:
+            unknown = sorted(set(self.generator_kwargs) - set(self.families))
+            if unknown:
                 raise ValueError(
-                    f"map families {self.families[0]!r} and {self.families[i]!r} give different "
-                    f"observation spaces ({self.observation_space} vs {other.observation_space})"
+                    f"generator_kwargs: famil(ies) {unknown} not in map {list(self.families)}"
                 )
+        self.env_kwargs = dict(env_kwargs)
+        self.difficulty = 1.0
+        if self.families is None:
+            inner_kwargs = dict(env_kwargs, map=map, map_size=self.map_size)
+        else:
+            inner_kwargs = dict(env_kwargs, map=self.families[0])
+        self.env = gym.make(ENV_ID, **inner_kwargs).unwrapped
+        self.family: str | None = None
+        self.observation_space = self.env.observation_space
+        self.action_space = self.env.action_space
+        if self.families is not None:  # generate one map of each family now: bad kwargs fail here
+            rng = np.random.default_rng(0)
+            for family in self.families:
+                self._generate(family, rng)
 
-    def _env(self, i: int) -> gym.Env:
-        if i not in self._envs:
-            kwargs = dict(self.env_kwargs, map=self.families[i])
-            self._envs[i] = gym.make(ENV_ID, **kwargs).unwrapped
-            if self.difficulty is not None:
-                _set_difficulty(self._envs[i], self.difficulty)
-        return self._envs[i]
+    def _generate(self, family: str, rng: np.random.Generator) -> Any:
+        from iacodwa_gym.generators import generate
+
+        kwargs = dict(self.generator_kwargs.get(family, {}))
+        knob = CURRICULUM_KNOBS.get(family)
+        if knob is not None and self.difficulty < 1.0:
+            name, easy, hard = knob
+            hard = float(kwargs.get(name, hard))
+            kwargs[name] = easy + self.difficulty * (hard - easy)
+        resolution = float(self.env_kwargs.get("map_resolution", 1.0))
+        return generate(family, rng, size=self.map_size, resolution=resolution, **kwargs)
 
     def set_difficulty(self, difficulty: float) -> None:
-        """Curriculum hook: pass ``difficulty`` in [0, 1] to every family's map generator."""
+        """Curriculum hook: 0 = open maps, 1 = the families' usual clutter (CURRICULUM_KNOBS)."""
         if not 0.0 <= difficulty <= 1.0:
             raise ValueError(f"difficulty must be in [0, 1], got {difficulty}")
         self.difficulty = float(difficulty)
-        for env in self._envs.values():
-            _set_difficulty(env, self.difficulty)
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        from iacodwa_gym.maps import MapError
+
         super().reset(seed=seed)
-        i = int(self.np_random.integers(len(self.families)))
+        opts = dict(options or {})
         episode_seed = int(self.np_random.integers(*self.seed_range))
-        self.current = self._env(i)
-        self.family = self.families[i]
-        obs, info = self.current.reset(seed=episode_seed, options=options)
+        if self.families is not None and "map" not in opts:
+            self.family = self.families[int(self.np_random.integers(len(self.families)))]
+            for _ in range(10):  # a generator that gives up: draw another seed
+                try:
+                    opts["map"] = self._generate(self.family, np.random.default_rng(episode_seed))
+                    break
+                except MapError:
+                    episode_seed = int(self.np_random.integers(*self.seed_range))
+            else:
+                raise MapError(f"{self.family}: 10 seeds in a row gave no map")
+        obs, info = self.env.reset(seed=episode_seed, options=opts or None)
         info = dict(info, family=self.family, episode_seed=episode_seed)
         return obs, info
 
     def step(self, action: Any):
-        return self.current.step(action)
+        return self.env.step(action)
 
     def close(self) -> None:
-        for env in self._envs.values():
-            env.close()
-        self._envs.clear()
-
-
-def _set_difficulty(env: gym.Env, difficulty: float) -> None:
-    setter = getattr(env, "set_difficulty", None)
-    if setter is None:
-        raise ValueError("this IndoorAGV-v0 has no set_difficulty(): no curriculum possible")
-    setter(difficulty)
+        self.env.close()
 
 
 # --------------------------------------------------------------------------------------------
