@@ -176,7 +176,7 @@ def _families(map_spec: Any) -> tuple[str, ...] | None:
 
 
 def _size_spec(size: Any) -> Any:
-    """YAML lists -> the generators' size tuples: n, [rows, cols] or [[rmin, rmax], [cmin, cmax]]."""
+    """YAML lists -> generator size tuples: n, [rows, cols], [[rmin, rmax], [cmin, cmax]]."""
     if isinstance(size, list):
         return tuple(_size_spec(s) for s in size)
     return size
