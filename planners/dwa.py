@@ -95,6 +95,8 @@ class DWAConfig:
         robot_radius: radius of the robot's body, metres; clearances are measured from the
             body (centre distance minus radius). 0 treats the AGV as a point, as the article's
             grid simulations do.
+        pass_radius: an intermediate key node counts as passed within this distance, metres
+            (not in the article; see ``DWAPlanner.step``'s ``next_goal``).
     """
 
     improved: bool = False
@@ -115,6 +117,7 @@ class DWAConfig:
     epsilon: float = 0.2
     safety_distance: float = 0.35
     robot_radius: float = 0.0
+    pass_radius: float = 0.5
 
     def __post_init__(self) -> None:
         if self.dec_v is None:
@@ -133,7 +136,7 @@ class DWAConfig:
                 raise ValueError(f"DWAConfig.{f.name} must be finite, got {value!r}")
             object.__setattr__(self, f.name, float(value))
         positive = ("v_max", "omega_max", "a_v", "a_w", "dec_v", "dec_w", "v_res", "omega_res",
-                    "dt")
+                    "dt", "pass_radius")
         for name in positive:
             if getattr(self, name) <= 0:
                 raise ValueError(f"DWAConfig.{name} must be > 0, got {getattr(self, name)!r}")
@@ -426,17 +429,30 @@ def admissible(
 
 
 # --------------------------------------------------------------------------- terms
-def heading_term(trajectories: np.ndarray, goal: Any) -> np.ndarray:
+def heading_term(
+    trajectories: np.ndarray,
+    goal: Any,
+    next_goal: Any | None = None,
+    pass_radius: float = 0.5,
+) -> np.ndarray:
     """heading = pi - theta (Eqs. 23 and 26, "|180 deg - theta|" in radians), per rollout.
 
     Choice: theta is the absolute angle, wrapped to [0, pi], between the robot's heading at the
     end of the rollout and the direction from that end point to ``goal``; so heading lies in
     [0, pi] and is pi when the robot will face the goal. A rollout ending on the goal scores pi.
+    With ``next_goal``, rollouts passing within ``pass_radius`` of ``goal`` aim at
+    ``next_goal`` instead (see :meth:`DWAPlanner.step`).
+
+    Args:
+        trajectories: (N, K+1, 3) rollouts.
+        goal: (x, y) aimed at: the goal (Eq. 23) or the next key node (Eq. 26).
+        next_goal: optional key node after ``goal``.
+        pass_radius: metres.
     """
+    aim, _ = _aims(trajectories, _as_point(goal, "goal"), _opt_point(next_goal), pass_radius)
     end = trajectories[:, -1, :]
-    g = np.asarray(goal, dtype=float)
-    dx = g[0] - end[:, 0]
-    dy = g[1] - end[:, 1]
+    dx = aim[:, 0] - end[:, 0]
+    dy = aim[:, 1] - end[:, 1]
     err = np.abs(_wrap(np.arctan2(dy, dx) - end[:, 2]))
     err = np.where(np.hypot(dx, dy) < 1e-9, 0.0, err)
     return math.pi - err
@@ -470,27 +486,44 @@ def improved_obstacle_term(end_clearance: np.ndarray, safety_distance: float) ->
 def key_node_term(
     trajectories: np.ndarray,
     key_node: Any,
-    route_start: Any,
-    route_goal: Any,
     n_key_nodes: int,
+    next_key_node: Any | None = None,
+    pass_radius: float = 0.5,
 ) -> np.ndarray:
     """sgdist(v, omega) of Eq. (25), metres.
 
-    ``dist(S, E) - dist(p, kp_i)`` when the route has n >= 3 key nodes, else ``dist(S, E)``.
+    ``dist(S, E) - dist(p, kp_i)`` when the global path has n >= 3 key nodes, else
+    ``dist(S, E)``.
 
-    Choice: S and E are the first and last key nodes of the route (its start and goal),
-    ``kp_i`` the key node currently tracked (the sub-goal), p the rollout's end point. With
-    n < 3 the term is the same for every rollout and so cannot change the choice.
+    Choice: S is the AGV's current position ("the current starting point of the AGV",
+    Section 5, Step 4) and E = ``kp_i`` the key node it is heading for (the sub-goal); p is the
+    rollout's end point. The term is then the progress the rollout makes towards the key node
+    (negative when it moves away). With n < 3 it is the same for every rollout and so cannot
+    change the choice.
+
+    With ``next_key_node``, distances are "to go along the key-node path": from a point that
+    has not passed ``key_node`` (within ``pass_radius``) it is the distance to ``key_node``
+    plus ``|key_node - next_key_node|``; from a rollout that passed it, the distance to
+    ``next_key_node``.
+
+    Args:
+        trajectories: (N, K+1, 3) rollouts; index 0 is the current pose.
+        key_node: (x, y) of the key node being tracked.
+        n_key_nodes: number of key nodes of the global path (start and goal included).
+        next_key_node: optional key node after ``key_node``.
+        pass_radius: metres.
     """
-    s = np.asarray(route_start, dtype=float)
-    e = np.asarray(route_goal, dtype=float)
-    d_se = float(np.hypot(*(e - s)))
-    n = trajectories.shape[0]
+    kp = _as_point(key_node, "key_node")
+    nxt = _opt_point(next_key_node)
+    start = trajectories[0, 0, :2]
+    d_se = float(np.hypot(*(kp - start)))
+    if nxt is not None:
+        d_se += float(np.hypot(*(nxt - kp)))
     if n_key_nodes < 3:
-        return np.full(n, d_se)
-    kp = np.asarray(key_node, dtype=float)
+        return np.full(trajectories.shape[0], d_se)
+    aim, extra = _aims(trajectories, kp, nxt, pass_radius)
     end = trajectories[:, -1, :2]
-    return d_se - np.hypot(end[:, 0] - kp[0], end[:, 1] - kp[1])
+    return d_se - (np.hypot(end[:, 0] - aim[:, 0], end[:, 1] - aim[:, 1]) + extra)
 
 
 def normalise(term: np.ndarray, mask: np.ndarray | None = None) -> np.ndarray:
@@ -560,8 +593,8 @@ class DWADecision:
         v: commanded linear speed, m/s.
         omega: commanded turn rate, rad/s.
         status: ``OK``, or ``NO_ADMISSIBLE`` when no rollout was safe: then the command brakes
-            as hard as the window allows and turns towards the goal (rotate in place once
-            stopped), and the caller should re-plan.
+            as hard as the window allows along the current arc and, once stopped, turns in
+            place towards the goal; the caller should re-plan.
         trajectory_best: (K+1, 3) predicted trajectory of the command.
         admissible_count: number of admissible (v, omega) pairs.
         samples: (N, 2) all sampled pairs of the window.
@@ -625,7 +658,7 @@ class DWAPlanner:
         goal: Any,
         scan_points: Any | None = None,
         next_goal: Any | None = None,
-        route: Any | None = None,
+        n_key_nodes: int | None = None,
     ) -> DWADecision:
         """Choose (v, omega) for the next ``dt``.
 
@@ -637,12 +670,11 @@ class DWAPlanner:
             scan_points: (M, 2) lidar hit points in the world frame, metres. When given,
                 obstacles come from the scan instead of the map.
             next_goal: the key node after ``goal`` (None when ``goal`` is the last). A rollout
-                whose path passes within ``config.safety_distance`` of ``goal`` is scored
-                against ``next_goal`` (heading, and key-node distance measured along the
-                route), so the robot sweeps through intermediate key nodes instead of stopping
-                at each one.
-            route: (K, 2) key nodes of the global path, start and goal included, for Eq. (25)
-                (IDWA only; without it the term is constant and has no effect).
+                that passes within ``config.pass_radius`` of ``goal`` is scored against
+                ``next_goal`` (heading, and distance to go along the key-node path), so the
+                robot sweeps through intermediate key nodes instead of circling them.
+            n_key_nodes: number of key nodes of the global path, start and goal included
+                (n of Eq. 25). None: no global path (n = 2), so the key-node term is constant.
 
         Returns:
             The decision; ``status`` says whether any velocity was admissible.
@@ -656,7 +688,7 @@ class DWAPlanner:
         vel = _as_velocity(velocity)
         g = _as_point(goal, "goal")
         ng = None if next_goal is None else _as_point(next_goal, "next_goal")
-        rt = None if route is None else _as_route(route)
+        n_kn = 2 if n_key_nodes is None else _as_count(n_key_nodes)
         if scan_points is None and self.grid is None:
             raise ValueError("DWAPlanner.step: no obstacles: give the planner a grid or pass"
                              " scan_points")
@@ -676,18 +708,11 @@ class DWAPlanner:
         clear[:, 1:] = ahead
         mask = admissible(samples, clear, cfg)
 
-        aim, kp_dist_extra = _aims(traj, g, ng, cfg.safety_distance)
-        heading = _heading_to(traj, aim)
+        heading = heading_term(traj, g, ng, cfg.pass_radius)
         end_c = clear[:, -1]
         if cfg.improved:
             obstacle = improved_obstacle_term(end_c, cfg.safety_distance)
-            if rt is not None and rt.shape[0] >= 3:
-                d_se = float(np.hypot(*(rt[-1] - rt[0])))
-                end = traj[:, -1, :2]
-                d_kp = np.hypot(end[:, 0] - aim[:, 0], end[:, 1] - aim[:, 1]) + kp_dist_extra
-                key = d_se - d_kp
-            else:
-                key = np.zeros(samples.shape[0])
+            key = key_node_term(traj, g, n_kn, ng, cfg.pass_radius)
         else:
             obstacle = obstacle_term(end_c)
             key = np.zeros(samples.shape[0])
@@ -721,30 +746,31 @@ def _aims(
     extra = np.zeros(n)
     if next_goal is None:
         return aim, extra
+    extra[:] = float(np.hypot(*(next_goal - goal)))
     d = np.hypot(traj[:, :, 0] - goal[0], traj[:, :, 1] - goal[1]).min(axis=1)
     passed = d <= radius
     aim[passed] = next_goal
-    extra[~passed] = float(np.hypot(*(next_goal - goal)))
+    extra[passed] = 0.0
     return aim, extra
-
-
-def _heading_to(traj: np.ndarray, aims: np.ndarray) -> np.ndarray:
-    """heading_term with one target per rollout."""
-    end = traj[:, -1, :]
-    dx = aims[:, 0] - end[:, 0]
-    dy = aims[:, 1] - end[:, 1]
-    err = np.abs(_wrap(np.arctan2(dy, dx) - end[:, 2]))
-    err = np.where(np.hypot(dx, dy) < 1e-9, 0.0, err)
-    return math.pi - err
 
 
 def _fallback(
     pose: np.ndarray, vel: tuple[float, float], goal: np.ndarray, cfg: DWAConfig
 ) -> tuple[float, float]:
-    """Brake as hard as the window allows; turn towards the goal as fast as it allows."""
+    """Brake as hard as the window allows, along the current arc; once stopped, turn in place
+    towards the goal.
+
+    Keeping the curvature omega / v while braking keeps the robot on the arc that the last
+    admissible step checked free for ``v * predict_time`` -- at least the braking distance
+    ``v^2 / (2 dec_v)`` when ``v <= 2 dec_v predict_time`` (Eq. 21).
+    """
+    v_c, w_c = vel
     v_lo, _, w_lo, w_hi = dynamic_window(vel, cfg)
-    err = _wrap(math.atan2(goal[1] - pose[1], goal[0] - pose[0]) - pose[2])
-    w_des = float(np.clip(err / cfg.dt, -cfg.omega_max, cfg.omega_max))
+    if v_c > 1e-9 and v_lo > 0.0:
+        w_des = w_c * v_lo / v_c
+    else:
+        err = float(_wrap(math.atan2(goal[1] - pose[1], goal[0] - pose[0]) - pose[2]))
+        w_des = float(np.clip(err / cfg.dt, -cfg.omega_max, cfg.omega_max))
     return float(v_lo), float(np.clip(w_des, w_lo, w_hi))
 
 
@@ -789,7 +815,7 @@ def simulate(
     The velocity command of each step is applied exactly (it lies in the dynamic window); the
     map of ``planner.grid`` is the world. With ``key_nodes`` (start ... goal), the robot aims
     at one key node after the other; it moves on to the next once within ``switch_radius``
-    (default: the safety distance R) and the IDWA gets the route for Eq. (25).
+    (default: ``config.pass_radius``), and the IDWA gets n of Eq. (25).
 
     Args:
         planner: a planner with a grid.
@@ -813,7 +839,7 @@ def simulate(
     targets = [g] if route is None else [np.asarray(p) for p in route[1:]]
     if route is not None and np.hypot(*(targets[-1] - g)) > 1e-9:
         raise ValueError("simulate: the last key node must be the goal")
-    radius = cfg.safety_distance if switch_radius is None else float(switch_radius)
+    radius = cfg.pass_radius if switch_radius is None else float(switch_radius)
     vel = _as_velocity(initial_velocity)
     poses = [pose.copy()]
     cmds: list[tuple[float, float]] = []
@@ -825,7 +851,8 @@ def simulate(
         while idx < len(targets) - 1 and np.hypot(*(pose[:2] - targets[idx])) <= radius:
             idx += 1
         nxt = targets[idx + 1] if idx + 1 < len(targets) else None
-        dec = planner.step(pose, vel, targets[idx], next_goal=nxt, route=route)
+        n_kn = None if route is None else route.shape[0]
+        dec = planner.step(pose, vel, targets[idx], next_goal=nxt, n_key_nodes=n_kn)
         fallbacks += not dec.ok
         vel = dec.command
         new = motion(pose, vel[0], vel[1], cfg.dt)
@@ -862,29 +889,43 @@ def _wrap(a: Any) -> Any:
     return (np.asarray(a) + math.pi) % (2.0 * math.pi) - math.pi
 
 
+def _floats(value: Any, what: str, expect: str) -> np.ndarray:
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{what} must be {expect}, got {value!r}") from None
+
+
 def _as_pose(pose: Any) -> tuple[float, float, float]:
-    p = np.asarray(pose, dtype=float)
+    expect = "three finite numbers (x, y, theta)"
+    p = _floats(pose, "pose", expect)
     if p.shape != (3,) or not np.isfinite(p).all():
-        raise ValueError(f"pose must be three finite numbers (x, y, theta), got {pose!r}")
+        raise ValueError(f"pose must be {expect}, got {pose!r}")
     return float(p[0]), float(p[1]), float(p[2])
 
 
 def _as_velocity(velocity: Any) -> tuple[float, float]:
-    p = np.asarray(velocity, dtype=float)
+    expect = "two finite numbers (v, omega)"
+    p = _floats(velocity, "velocity", expect)
     if p.shape != (2,) or not np.isfinite(p).all():
-        raise ValueError(f"velocity must be two finite numbers (v, omega), got {velocity!r}")
+        raise ValueError(f"velocity must be {expect}, got {velocity!r}")
     return float(p[0]), float(p[1])
 
 
 def _as_point(point: Any, what: str) -> np.ndarray:
-    p = np.asarray(point, dtype=float)
+    expect = "two finite numbers (x, y)"
+    p = _floats(point, what, expect)
     if p.shape != (2,) or not np.isfinite(p).all():
-        raise ValueError(f"{what} must be two finite numbers (x, y), got {point!r}")
+        raise ValueError(f"{what} must be {expect}, got {point!r}")
     return p
 
 
+def _opt_point(point: Any | None) -> np.ndarray | None:
+    return None if point is None else _as_point(point, "next_goal")
+
+
 def _as_scan(points: Any) -> np.ndarray:
-    p = np.asarray(points, dtype=float)
+    p = _floats(points, "scan_points", "an (M, 2) array of hit points")
     if p.size == 0:
         return np.zeros((0, 2))
     if p.ndim != 2 or p.shape[1] != 2 or not np.isfinite(p).all():
@@ -894,10 +935,16 @@ def _as_scan(points: Any) -> np.ndarray:
     return p
 
 
+def _as_count(n: Any) -> int:
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
+        raise ValueError(f"n_key_nodes must be a non-negative integer, got {n!r}")
+    return int(n)
+
+
 def _as_route(route: Any) -> np.ndarray:
-    p = np.asarray(route, dtype=float)
+    p = _floats(route, "key_nodes", "a (K, 2) array of key nodes")
     if p.ndim != 2 or p.shape[1] != 2 or p.shape[0] < 2 or not np.isfinite(p).all():
         raise ValueError(
-            f"route must be a (K, 2) array of K >= 2 finite key nodes, got shape {p.shape}"
+            f"key_nodes must be a (K, 2) array of K >= 2 finite points, got shape {p.shape}"
         )
     return p
