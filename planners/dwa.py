@@ -658,7 +658,7 @@ class DWAPlanner:
         goal: Any,
         scan_points: Any | None = None,
         next_goal: Any | None = None,
-        n_key_nodes: int | None = None,
+        route: Any | None = None,
     ) -> DWADecision:
         """Choose (v, omega) for the next ``dt``.
 
@@ -673,8 +673,9 @@ class DWAPlanner:
                 that passes within ``config.pass_radius`` of ``goal`` is scored against
                 ``next_goal`` (heading, and distance to go along the key-node path), so the
                 robot sweeps through intermediate key nodes instead of circling them.
-            n_key_nodes: number of key nodes of the global path, start and goal included
-                (n of Eq. 25). None: no global path (n = 2), so the key-node term is constant.
+            route: (K, 2) key nodes of the global path, start and goal included; only its
+                length is used (n of Eq. 25). None: no global path (n = 2), so the key-node
+                term is constant.
 
         Returns:
             The decision; ``status`` says whether any velocity was admissible.
@@ -688,7 +689,7 @@ class DWAPlanner:
         vel = _as_velocity(velocity)
         g = _as_point(goal, "goal")
         ng = None if next_goal is None else _as_point(next_goal, "next_goal")
-        n_kn = 2 if n_key_nodes is None else _as_count(n_key_nodes)
+        n_kn = 2 if route is None else _as_route(route).shape[0]
         if scan_points is None and self.grid is None:
             raise ValueError("DWAPlanner.step: no obstacles: give the planner a grid or pass"
                              " scan_points")
@@ -835,7 +836,7 @@ def simulate(
     cfg = planner.config
     pose = np.array(_as_pose(start))
     g = _as_point(goal, "goal")
-    route = None if key_nodes is None else _as_route(key_nodes)
+    route = None if key_nodes is None else _as_route(key_nodes, "key_nodes")
     targets = [g] if route is None else [np.asarray(p) for p in route[1:]]
     if route is not None and np.hypot(*(targets[-1] - g)) > 1e-9:
         raise ValueError("simulate: the last key node must be the goal")
@@ -851,8 +852,7 @@ def simulate(
         while idx < len(targets) - 1 and np.hypot(*(pose[:2] - targets[idx])) <= radius:
             idx += 1
         nxt = targets[idx + 1] if idx + 1 < len(targets) else None
-        n_kn = None if route is None else route.shape[0]
-        dec = planner.step(pose, vel, targets[idx], next_goal=nxt, n_key_nodes=n_kn)
+        dec = planner.step(pose, vel, targets[idx], next_goal=nxt, route=route)
         fallbacks += not dec.ok
         vel = dec.command
         new = motion(pose, vel[0], vel[1], cfg.dt)
@@ -935,16 +935,10 @@ def _as_scan(points: Any) -> np.ndarray:
     return p
 
 
-def _as_count(n: Any) -> int:
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
-        raise ValueError(f"n_key_nodes must be a non-negative integer, got {n!r}")
-    return int(n)
-
-
-def _as_route(route: Any) -> np.ndarray:
-    p = _floats(route, "key_nodes", "a (K, 2) array of key nodes")
+def _as_route(route: Any, what: str = "route") -> np.ndarray:
+    p = _floats(route, what, "a (K, 2) array of key nodes")
     if p.ndim != 2 or p.shape[1] != 2 or p.shape[0] < 2 or not np.isfinite(p).all():
         raise ValueError(
-            f"key_nodes must be a (K, 2) array of K >= 2 finite points, got shape {p.shape}"
+            f"{what} must be a (K, 2) array of K >= 2 finite points, got shape {p.shape}"
         )
     return p

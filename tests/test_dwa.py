@@ -380,10 +380,9 @@ def test_step_is_deterministic():
     grid = grid_with([(8, 10, 4, 9), (12, 13, 10, 14)])
     planner = DWAPlanner(DWAConfig.improved(), grid)
     args = ((4.0, 4.0, 0.7), (0.4, 0.1), (15.0, 12.0))
-    a = planner.step(*args, next_goal=(17.0, 17.0), n_key_nodes=4)
-    b = DWAPlanner(DWAConfig.improved(), grid).step(
-        *args, next_goal=(17.0, 17.0), n_key_nodes=4
-    )
+    route = [(1.0, 1.0), (4.0, 4.0), (15.0, 12.0), (17.0, 17.0)]
+    a = planner.step(*args, next_goal=(17.0, 17.0), route=route)
+    b = DWAPlanner(DWAConfig.improved(), grid).step(*args, next_goal=(17.0, 17.0), route=route)
     assert (a.v, a.omega, a.best_index) == (b.v, b.omega, b.best_index)
     assert np.array_equal(a.scores, b.scores)
     assert np.array_equal(a.trajectories, b.trajectories)
@@ -414,7 +413,7 @@ def test_no_admissible_velocity_is_flagged_not_raised():
         (lambda p: p.step((1, 2, 0), (0,), (5, 5)), "velocity"),
         (lambda p: p.step((1, 2, 0), (0, 0), (5, 5, 5)), "goal"),
         (lambda p: p.step((1, 2, 0), (0, 0), (5, 5), scan_points=np.ones((3, 3))), "scan"),
-        (lambda p: p.step((1, 2, 0), (0, 0), (5, 5), n_key_nodes=2.5), "n_key_nodes"),
+        (lambda p: p.step((1, 2, 0), (0, 0), (5, 5), route=[(1, 2, 3)]), "route"),
         (lambda p: p.step((1, 2, 0), (0, 0), (5, 5), next_goal="x"), "next_goal"),
     ],
 )
