@@ -431,7 +431,8 @@ def _save_movingai(grid: OccupancyGrid, path: Path) -> bool:
 
 
 # ===================================================================== 0/1 text
-_SEPARATORS = re.compile(r"[\s,;]+")
+_BLANKS = " \t\r\v\f"
+_SEPARATORS = re.compile(r"[ \t\v\f,;]+")
 
 
 def parse_01(data: bytes, where: str = "<0/1 text>") -> np.ndarray:
@@ -442,7 +443,7 @@ def parse_01(data: bytes, where: str = "<0/1 text>") -> np.ndarray:
     a blank line between rows is an error.
     """
     lines = _ascii_lines(data, where)
-    numbered = [(k + 1, line.strip()) for k, line in enumerate(lines)]
+    numbered = [(k + 1, line.strip(_BLANKS)) for k, line in enumerate(lines)]
     while numbered and numbered[-1][1] == "":
         numbered.pop()
     while numbered and numbered[0][1] == "":
@@ -535,7 +536,8 @@ def parse_npy(data: bytes, where: str = "<npy>") -> np.ndarray:
     if not ok.all():
         r, c = (int(v) for v in np.argwhere(~ok)[0])
         raise MapError(
-            f"{where}: values must be 0 (free) or 1 (obstacle); found {arr[r, c]!r} at [{r}, {c}]"
+            f"{where}: values must be 0 (free) or 1 (obstacle); found {arr[r, c].item()!r}"
+            f" at [{r}, {c}]"
         )
     return arr == 1
 
