@@ -35,8 +35,10 @@ import numpy as np
 from numba import njit
 
 from iacodwa_gym.maps import NEIGHBOUR_COSTS, NEIGHBOUR_OFFSETS, OccupancyGrid
+from iacodwa_gym.metrics import path_length
 from planners.base import PlanResult, PlanStatus, validate_query
 from planners.grid_search import (
+    cell_of,
     cells_to_polyline,
     check_bool,
     check_number,
@@ -49,6 +51,7 @@ from planners.key_nodes import taut_path
 
 HEURISTICS = ("edge", "goal", "paper")
 DEAD_ENDS = ("backtrack", "discard")
+SELECTS = ("grid", "key_nodes")
 N_TURN_CLASSES = 5  # heading change 0, 45, 90, 135, 180 degrees
 GOAL_DISTANCE_FLOOR = 0.5  # cells: d_je used at the goal cell by the "goal" heuristic
 
@@ -80,6 +83,9 @@ class ACOConfig:
         tau_min, tau_max: bounds the pheromone is clipped to after every update.
         key_nodes: shorten the best path with the key-node strategy (Section 3.2.4).
         taut: after key nodes, pull the path taut over nearby obstacle corners (extension).
+        select: which path the run returns: "grid", the shortest grid path found (the
+            article), or "key_nodes", the iteration-best grid path whose key-node path is
+            shortest (extension; iterations_to_best is then the iteration that found it).
         dead_end: "backtrack" or "discard" an ant that has no admissible neighbour.
         max_steps: cap on the moves of one walk (backtracking included); 0 = automatic
             (2 x free cells + 2, which a backtracking walk never exceeds).
@@ -112,6 +118,7 @@ class ACOConfig:
     tau_max: float = 1e3
     key_nodes: bool = False
     taut: bool = False
+    select: str = "grid"
     dead_end: str = "backtrack"
     max_steps: int = 0
     corner_cutting: bool = False
@@ -150,6 +157,8 @@ class ACOConfig:
             check_bool(me, name, getattr(self, name))
         if self.heuristic not in HEURISTICS:
             raise ValueError(f"{me}: heuristic must be one of {HEURISTICS}, got {self.heuristic!r}")
+        if self.select not in SELECTS:
+            raise ValueError(f"{me}: select must be one of {SELECTS}, got {self.select!r}")
         if self.dead_end not in DEAD_ENDS:
             raise ValueError(f"{me}: dead_end must be one of {DEAD_ENDS}, got {self.dead_end!r}")
         if self.seed is not None:
@@ -274,9 +283,16 @@ def _next_uniform(state: np.uint64) -> tuple[np.uint64, float]:
 def _walk_colony(
     nbr: np.ndarray,
     step_len: np.ndarray,
+    tau: np.ndarray,
+    alpha: float,
     tau_a: np.ndarray,
     eta_k: np.ndarray,
+    log_base: np.ndarray,
+    beta: float,
     eta_jc: np.ndarray,
+    cache_mark: int,
+    tau_a_mark: np.ndarray,
+    eta_mark: np.ndarray,
     turn_cls: np.ndarray,
     start: int,
     goal: int,
@@ -294,7 +310,9 @@ def _walk_colony(
     """Walk every ant of one iteration.
 
     The attractiveness of move k from cell i to cell j after move kp is
-    ``tau_a[i, k] * eta_k[k] * eta_jc[j, turn_cls[kp, k]]``. With probability q0 the ant takes
+    ``tau_a[i, k] * eta_k[k] * eta_jc[j, turn_cls[kp, k]]``, where ``tau_a = tau^alpha`` and
+    ``eta_jc = exp(-beta log_base)`` are filled lazily, for the cells the ants reach, when
+    their ``*_mark`` differs from ``cache_mark``. With probability q0 the ant takes
     the most attractive move (Eq. 7; ties broken from a random rotation), otherwise it spins
     the roulette of Eq. (1). Results: ``paths[a, :counts[a]]`` (flat cells), ``moves`` (the move
     into each cell, 8 for the start), ``lengths`` (inf for an ant that failed).
@@ -316,10 +334,19 @@ def _walk_colony(
             kp = moves[a, cnt - 1]
             nc = 0
             total = 0.0
+            if tau_a_mark[cur] != cache_mark:
+                tau_a_mark[cur] = cache_mark
+                for k in range(8):
+                    if nbr[cur, k] >= 0:
+                        tau_a[cur, k] = tau[cur, k] if alpha == 1.0 else tau[cur, k] ** alpha
             for k in range(8):
                 j = nbr[cur, k]
                 if j < 0 or stamp[j] == mark:
                     continue
+                if eta_mark[j] != cache_mark:
+                    eta_mark[j] = cache_mark
+                    for c in range(log_base.shape[1]):
+                        eta_jc[j, c] = math.exp(-beta * log_base[j, c])
                 w = tau_a[cur, k] * eta_k[k] * eta_jc[j, turn_cls[kp, k]]
                 cand_k[nc] = k
                 cand_w[nc] = w
@@ -450,11 +477,83 @@ def _update_pheromone(
 
 
 @njit(cache=True)
-def _pow_into(src: np.ndarray, e: float, out: np.ndarray) -> None:
-    h, m = src.shape
-    for i in range(h):
-        for k in range(m):
-            out[i, k] = src[i, k] ** e
+def _colony(
+    nbr: np.ndarray,
+    step_len: np.ndarray,
+    tau: np.ndarray,
+    log_base: np.ndarray,
+    edge_heuristic: bool,
+    turn_cls: np.ndarray,
+    start: int,
+    goal: int,
+    alpha_s: np.ndarray,
+    beta_s: np.ndarray,
+    q0_s: np.ndarray,
+    seeds: np.ndarray,
+    backtrack: bool,
+    max_steps: int,
+    rho: float,
+    Q: float,
+    graded: bool,
+    R: float,
+    elite: bool,
+    tau_min: float,
+    tau_max: float,
+    history: np.ndarray,
+    best_path: np.ndarray,
+    iter_paths: np.ndarray,
+    iter_counts: np.ndarray,
+) -> tuple[int, int]:
+    """Run every iteration; return (cells in the best path, iteration it was first found).
+
+    ``history[N-1]`` receives the best length after iteration N; ``best_path`` the best path's
+    flat cells (its length is the first value returned, 0 if no ant ever reached the goal).
+    If ``iter_paths`` has rows, row N-1 receives iteration N's best path (``iter_counts``
+    cells; 0 if no ant of that iteration reached the goal).
+    """
+    n, m = tau.shape
+    n_iter, n_ants = seeds.shape
+    tau_a = np.empty_like(tau)
+    eta_jc = np.ones_like(log_base)
+    eta_k = np.ones(8)
+    tau_a_mark = np.zeros(n, dtype=np.int64)
+    eta_mark = np.zeros(n, dtype=np.int64)
+    paths = np.empty((n_ants, n), dtype=np.int64)
+    moves = np.empty((n_ants, n), dtype=np.int64)
+    counts = np.zeros(n_ants, dtype=np.int64)
+    lengths = np.empty(n_ants)
+    stamp = np.zeros(n, dtype=np.int64)
+    best_len = np.inf
+    best_cnt = 0
+    it_best = 0
+    for it in range(n_iter):
+        alpha = alpha_s[it]
+        beta = beta_s[it]
+        if edge_heuristic:
+            for k in range(8):
+                eta_k[k] = step_len[k] ** (-beta)
+        _walk_colony(
+            nbr, step_len, tau, alpha, tau_a, eta_k, log_base, beta, eta_jc, it + 1, tau_a_mark,
+            eta_mark, turn_cls, start, goal, q0_s[it], seeds[it], backtrack, max_steps, stamp,
+            it * n_ants, paths, moves, counts, lengths,
+        )
+        _update_pheromone(
+            tau, paths, moves, counts, lengths, rho, Q, graded, R, elite, tau_min, tau_max
+        )
+        a_best = 0
+        for a in range(1, n_ants):
+            if lengths[a] < lengths[a_best]:
+                a_best = a
+        if lengths[a_best] < best_len - 1e-9:
+            best_len = lengths[a_best]
+            best_cnt = counts[a_best]
+            best_path[:best_cnt] = paths[a_best, :best_cnt]
+            it_best = it + 1
+        history[it] = best_len
+        if iter_paths.shape[0] > 0:  # keep every iteration's best ant
+            iter_counts[it] = counts[a_best]
+            iter_paths[it, : counts[a_best]] = paths[a_best, : counts[a_best]]
+    return best_cnt, it_best
 
 
 # --------------------------------------------------------------------- the planner
@@ -499,15 +598,15 @@ class AntColonyPlanner:
             return failed_result(failed, t0)
         s_pt, g_pt = pts
         h, w = grid.shape
-        sr, sc = (int(v) for v in grid.world_to_cell(s_pt))
-        gr, gc = (int(v) for v in grid.world_to_cell(g_pt))
+        sr, sc = cell_of(grid, s_pt)
+        gr, gc = cell_of(grid, g_pt)
         s, t = sr * w + sc, gr * w + gc
         if s == t:
             path = cells_to_polyline(grid, np.array([[sr, sc]]), s_pt, g_pt)
             return found_result(
                 path, t0, cc, grid_path=np.array([[sr, sc]]), key_nodes=path.copy()
             )
-        best_cells, history, it_best = self._run_colony(grid, s, t, gr, gc)
+        best_cells, history, it_best, candidates = self._run_colony(grid, s, t, gr, gc)
         if best_cells is None:
             return failed_result(
                 PlanResult(
@@ -521,6 +620,16 @@ class AntColonyPlanner:
         rc = np.stack([best_cells // w, best_cells % w], axis=1)
         poly = cells_to_polyline(grid, rc, s_pt, g_pt)
         keys = shorten_key_nodes(grid, poly, corner_cutting=cc)
+        if c.select == "key_nodes":
+            # The iteration-best path whose key-node path is shortest (earliest on ties).
+            best_key_len = path_length(keys)
+            for it, cells in candidates:
+                crc = np.stack([cells // w, cells % w], axis=1)
+                cpoly = cells_to_polyline(grid, crc, s_pt, g_pt)
+                ckeys = shorten_key_nodes(grid, cpoly, corner_cutting=cc)
+                klen = path_length(ckeys)
+                if klen < best_key_len - 1e-9 or (abs(klen - best_key_len) < 1e-9 and it < it_best):
+                    best_key_len, it_best, rc, poly, keys = klen, it, crc, cpoly, ckeys
         path = poly
         if c.key_nodes:
             path = keys
@@ -541,7 +650,7 @@ class AntColonyPlanner:
 
     def _run_colony(
         self, grid: OccupancyGrid, s: int, t: int, gr: int, gc: int
-    ) -> tuple[np.ndarray | None, np.ndarray, int]:
+    ) -> tuple[np.ndarray | None, np.ndarray, int, list[tuple[int, np.ndarray]]]:
         c = self.config
         h, w = grid.shape
         n = h * w
@@ -563,74 +672,48 @@ class AntColonyPlanner:
             base = np.repeat(d[:, None], N_TURN_CLASSES, axis=1)
         else:
             base = np.ones((n, N_TURN_CLASSES))
-        log_base = np.ascontiguousarray(np.log(base))  # eta = 1/base: eta^beta = exp(-beta log)
-        eta_jc = np.ones_like(base)
-        eta_k = np.ones(8)
-
+        # eta = 1/base, so eta^beta = exp(-beta log base); going straight back (base inf) gets 0.
+        log_base = np.ascontiguousarray(np.minimum(np.log(base), 700.0))
+        seeds = rng.integers(0, 2**63 - 1, size=(c.iterations, c.ants), dtype=np.int64)
         tau = np.full((n, 8), float(c.tau0))
-        tau_a = np.empty_like(tau)
-        paths = np.empty((c.ants, n), dtype=np.int64)
-        moves = np.empty((c.ants, n), dtype=np.int64)
-        counts = np.zeros(c.ants, dtype=np.int64)
-        lengths = np.empty(c.ants)
-        stamp = np.zeros(n, dtype=np.int64)
-
-        best_len = math.inf
-        best_cells: np.ndarray | None = None
         history = np.full(c.iterations, math.inf)
-        it_best = 0
-        last_beta = math.nan
-        for it in range(c.iterations):
-            alpha, beta = float(alpha_s[it]), float(beta_s[it])
-            if alpha == 1.0:
-                tau_a[:] = tau
-            else:
-                _pow_into(tau, alpha, tau_a)
-            if beta != last_beta:
-                if c.heuristic == "edge":
-                    eta_k = (1.0 / step_len) ** beta
-                else:
-                    np.exp(-beta * log_base, out=eta_jc)
-                last_beta = beta
-            seeds = rng.integers(0, 2**63 - 1, size=c.ants, dtype=np.int64).astype(np.uint64)
-            _walk_colony(
-                nbr,
-                step_len,
-                tau_a,
-                eta_k,
-                eta_jc,
-                TURN_CLASSES,
-                s,
-                t,
-                float(q0_s[it]),
-                seeds,
-                c.dead_end == "backtrack",
-                max_steps,
-                stamp,
-                it * c.ants,
-                paths,
-                moves,
-                counts,
-                lengths,
-            )
-            _update_pheromone(
-                tau,
-                paths,
-                moves,
-                counts,
-                lengths,
-                float(c.rho),
-                float(c.Q),
-                c.graded_update,
-                float(c.R),
-                c.elite_update,
-                float(c.tau_min),
-                float(c.tau_max),
-            )
-            a_best = int(np.argmin(lengths))
-            if lengths[a_best] < best_len - 1e-9:
-                best_len = float(lengths[a_best])
-                best_cells = paths[a_best, : counts[a_best]].copy()
-                it_best = it + 1
-            history[it] = best_len
-        return best_cells, history, it_best
+        best_path = np.empty(n, dtype=np.int64)
+        keep = c.select == "key_nodes"
+        iter_paths = np.zeros((c.iterations, n) if keep else (0, 0), dtype=np.int64)
+        iter_counts = np.zeros(c.iterations if keep else 0, dtype=np.int64)
+        best_cnt, it_best = _colony(
+            nbr,
+            step_len,
+            tau,
+            log_base,
+            c.heuristic == "edge",
+            TURN_CLASSES,
+            s,
+            t,
+            np.ascontiguousarray(alpha_s, dtype=float),
+            np.ascontiguousarray(beta_s, dtype=float),
+            np.ascontiguousarray(q0_s, dtype=float),
+            seeds.astype(np.uint64),
+            c.dead_end == "backtrack",
+            max_steps,
+            float(c.rho),
+            float(c.Q),
+            c.graded_update,
+            float(c.R),
+            c.elite_update,
+            float(c.tau_min),
+            float(c.tau_max),
+            history,
+            best_path,
+            iter_paths,
+            iter_counts,
+        )
+        best_cells = best_path[:best_cnt].copy() if best_cnt > 0 else None
+        candidates: list[tuple[int, np.ndarray]] = []
+        seen: set[bytes] = set()
+        for it in range(len(iter_counts)):
+            cells = iter_paths[it, : iter_counts[it]]
+            if iter_counts[it] > 0 and cells.tobytes() not in seen:
+                seen.add(cells.tobytes())
+                candidates.append((it + 1, cells.copy()))
+        return best_cells, history, it_best, candidates

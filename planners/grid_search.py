@@ -371,6 +371,13 @@ def _trace(parent: np.ndarray, s: int, t: int) -> np.ndarray:
 
 
 # --------------------------------------------------------------------- results
+def cell_of(grid: OccupancyGrid, xy: Any) -> tuple[int, int]:
+    """(row, col) of the cell holding a world point inside the map's bounds; a point on the
+    top or right edge belongs to the first row / last column."""
+    r, c = (int(v) for v in grid.world_to_cell(xy))
+    return min(max(r, 0), grid.height - 1), min(max(c, 0), grid.width - 1)
+
+
 def cells_to_polyline(
     grid: OccupancyGrid, cells_rc: np.ndarray, start: np.ndarray, goal: np.ndarray
 ) -> np.ndarray:
@@ -490,8 +497,8 @@ def grid_search_cells(
     neighbours.
     """
     h, w = grid.shape
-    sr, sc = (int(v) for v in grid.world_to_cell(start))
-    tr, tc = (int(v) for v in grid.world_to_cell(goal))
+    sr, sc = cell_of(grid, start)
+    tr, tc = cell_of(grid, goal)
     s = sr * w + sc
     t = tr * w + tc
     if s == t:

@@ -240,7 +240,8 @@ class RandomMapEnv(gym.Env):
         self.env_kwargs = dict(env_kwargs)
         self.difficulty = 1.0
         if self.families is None:
-            inner_kwargs = dict(env_kwargs, map=map, map_size=self.map_size)
+            # map_size means nothing to a fixed map; a size range would only confuse the env
+            inner_kwargs = dict(env_kwargs, map=map)
         else:
             inner_kwargs = dict(env_kwargs, map=self.families[0])
         self.env = gym.make(ENV_ID, **inner_kwargs).unwrapped

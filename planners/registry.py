@@ -12,7 +12,8 @@ iaco-exp1      + pseudo-random transition (Eq. 7), adaptive q0 (Eq. 8), alpha/be
 iaco-exp2      + the heuristic of Eqs. (5)-(6), a 0.7, b 0.3
 iaco-exp3      + dynamic grading, differentiated update, reward/penalty (Eqs. 10-17), R 0.95
 iaco           + key-node path optimisation (Section 3.2.4): the article's full IACO
-iaco-taut      iaco, then the key-node path pulled taut over obstacle corners (extension)
+iaco-taut      iaco returning the iteration-best path with the shortest key-node path, pulled
+               taut over obstacle corners (an extension, not in the article)
 =============  ==============================================================================
 
 Every planner accepts ``seed`` (ignored by the deterministic ones) and ``corner_cutting``.
@@ -83,7 +84,10 @@ PLANNERS: dict[str, PlannerSpec] = {
     ),
     "iaco": PlannerSpec(AntColonyPlanner, ACOConfig, _IACO, "exp3 + key nodes: full IACO"),
     "iaco-taut": PlannerSpec(
-        AntColonyPlanner, ACOConfig, {**_IACO, "taut": True}, "IACO + taut key nodes"
+        AntColonyPlanner,
+        ACOConfig,
+        {**_IACO, "taut": True, "select": "key_nodes"},
+        "IACO, best key-node path pulled taut (extension)",
     ),
 }
 

@@ -1,0 +1,207 @@
+"""Quality and speed of the global planners as JSON: ``python scripts/bench_planners.py``.
+
+On ``aco_classic_20x20`` and ``paper_50x50`` (their shipped start and goal), 20 seeded runs of
+each ant colony planner (seeds 0..19, 50 ants x 100 iterations), with and without corner
+cutting, against the exact any-angle shortest path (``visibility``), Theta* and A*; the
+comparisons of the article's Table 1 (IACO against the traditional ACO, on the best and on the
+mean of the runs); every path checked for collisions; the median planning time after a warm-up
+run. Then A* and Theta* on a sample of the Moving AI scenarios. ``--quick`` (or
+``run(quick=True)``) does 3 seeds, one corner-cutting setting and fewer scenario lines.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+from iacodwa_gym.maps import OccupancyGrid, load_map  # noqa: E402
+from planners.grid_search import polyline_free, read_scen  # noqa: E402
+from planners.registry import make_planner  # noqa: E402
+
+MAPS = ("aco_classic_20x20", "paper_50x50")
+COLONIES = ("aco", "iaco-exp1", "iaco-exp2", "iaco-exp3", "iaco", "iaco-taut")
+REFERENCES = ("visibility", "theta", "astar", "astar-key")
+SHARED = ROOT.parent / "shared" / "benchmarks" / "movingai"
+SCENARIOS = (
+    ("mapf/room-32-32-4.map", "mapf/room-32-32-4-random-1.scen"),
+    ("mapf/maze-32-32-2.map", "mapf/maze-32-32-2-random-1.scen"),
+    ("mapf/random-64-64-20.map", "mapf/random-64-64-20-random-1.scen"),
+    ("mapf/den312d.map", "mapf/den312d-random-1.scen"),
+    ("mapf/warehouse-10-20-10-2-1.map", "mapf/warehouse-10-20-10-2-1-random-1.scen"),
+    ("grid/arena2.map", "grid/arena2.map.scen"),
+)
+
+
+def collision_free(grid: OccupancyGrid, path: np.ndarray, corner_cutting: bool) -> bool:
+    """Exact segment test, the maps' own line of sight, and dense samples off grid lines."""
+    if len(path) < 2:
+        return True
+    if not polyline_free(grid, path, corner_cutting):
+        return False
+    if not all(grid.line_of_sight(p, q) for p, q in zip(path[:-1], path[1:], strict=True)):
+        return False
+    dense = np.concatenate([np.linspace(p, q, 64) for p, q in zip(path[:-1], path[1:],
+                                                                  strict=True)])
+    off_lines = dense[~np.isclose(np.mod(dense, grid.resolution), 0.0, atol=1e-9).any(axis=1)]
+    return not grid.is_blocked(off_lines).any()
+
+
+def _stats(values: list[float]) -> dict[str, float]:
+    a = np.asarray(values, dtype=float)
+    return {"best": float(a.min()), "worst": float(a.max()), "mean": float(a.mean())}
+
+
+def _reduction(base: float, new: float) -> float:
+    return float((base - new) / base) if base else 0.0
+
+
+def bench_map(name: str, seeds: int, corner_cutting: bool) -> dict[str, Any]:
+    grid = load_map(name)
+    start, goal = grid.meta.start, grid.meta.goal
+    out: dict[str, Any] = {"map": name, "start": start, "goal": goal,
+                           "corner_cutting": corner_cutting, "seeds": seeds, "reference": {}}
+    for ref in REFERENCES:
+        r = make_planner(ref, corner_cutting=corner_cutting).plan(grid, start, goal)
+        t0 = time.perf_counter()
+        r = make_planner(ref, corner_cutting=corner_cutting).plan(grid, start, goal)
+        out["reference"][ref] = {
+            "length": r.length, "turns": r.turns, "time_s": time.perf_counter() - t0,
+            "collision_free": collision_free(grid, r.path, corner_cutting),
+        }
+    exact = out["reference"]["visibility"]["length"]
+    theta_turns = out["reference"]["theta"]["turns"]
+    colonies: dict[str, Any] = {}
+    for planner in COLONIES:
+        make_planner(planner, seed=0, corner_cutting=corner_cutting).plan(grid, start, goal)
+        runs = [make_planner(planner, seed=s, corner_cutting=corner_cutting).plan(
+            grid, start, goal) for s in range(seeds)]
+        found = [r for r in runs if r.found]
+        lengths = [r.length for r in found]
+        colonies[planner] = {
+            "found": len(found),
+            "length": _stats(lengths),
+            "grid_length": _stats([r.history[-1] for r in found]),
+            "turns": _stats([r.turns for r in found]),
+            "iterations_to_best": _stats([r.iterations_to_best for r in found]),
+            "time_s": {**_stats([r.time_s for r in found]),
+                       "median": float(np.median([r.time_s for r in found]))},
+            "length_over_exact": {"best": min(lengths) / exact - 1,
+                                  "mean": float(np.mean(lengths)) / exact - 1},
+            "runs_with_no_more_turns_than_theta": int(sum(r.turns <= theta_turns
+                                                          for r in found)),
+            "all_collision_free": all(collision_free(grid, r.path, corner_cutting)
+                                      for r in found),
+        }
+    out["planners"] = colonies
+    aco = colonies["aco"]
+    comparisons = {}
+    for planner in ("iaco", "iaco-taut"):
+        c = colonies[planner]
+        comparisons[f"{planner}_vs_aco"] = {
+            stat: {
+                "length_reduction": _reduction(aco["length"][stat], c["length"][stat]),
+                "turns_reduction": _reduction(aco["turns"][stat], c["turns"][stat]),
+                "iterations_reduction": _reduction(aco["iterations_to_best"][stat],
+                                                   c["iterations_to_best"][stat]),
+            }
+            for stat in ("best", "mean")
+        }
+    out["comparisons"] = comparisons
+    targets = {}
+    for planner in ("iaco", "iaco-taut"):
+        c = colonies[planner]
+        cmp_best = comparisons[f"{planner}_vs_aco"]["best"]
+        targets[planner] = {
+            "best_within_2pct_of_exact": c["length_over_exact"]["best"] <= 0.02,
+            "mean_within_5pct_of_exact": c["length_over_exact"]["mean"] <= 0.05,
+            "best_turns_le_theta": c["turns"]["best"] <= theta_turns,
+            "mean_turns_le_theta": c["turns"]["mean"] <= theta_turns,
+            "collision_free": c["all_collision_free"],
+            "length_reduction_ge_10pct": cmp_best["length_reduction"] >= 0.10,
+            "turns_reduction_ge_60pct": cmp_best["turns_reduction"] >= 0.60,
+            "iterations_reduction_ge_80pct": cmp_best["iterations_reduction"] >= 0.80,
+        }
+    limit = 0.05 if grid.shape == (20, 20) else 0.3
+    targets["iaco_median_time_s_le"] = {
+        "limit_s": limit, "median_s": colonies["iaco"]["time_s"]["median"],
+        "met": colonies["iaco"]["time_s"]["median"] <= limit,
+    }
+    out["targets"] = targets
+    return out
+
+
+def bench_movingai(lines_per_map: int) -> dict[str, Any]:
+    if not SHARED.is_dir():
+        return {"skipped": f"{SHARED} not present"}
+    astar, theta = make_planner("astar"), make_planner("theta")
+    out: dict[str, Any] = {}
+    for map_rel, scen_rel in SCENARIOS:
+        grid = load_map(SHARED / map_rel)
+        scen = read_scen(SHARED / scen_rel)
+        step = max(1, len(scen) // lines_per_map)
+        sample = scen[::step][:lines_per_map]
+        worst_err, theta_longer, t_a, t_t = 0.0, 0, 0.0, 0.0
+        ratios = []
+        for sc in sample:
+            s, g = sc.start_goal_m(grid)
+            a = astar.plan(grid, s, g)
+            t = theta.plan(grid, s, g)
+            t_a += a.time_s
+            t_t += t.time_s
+            worst_err = max(worst_err, abs(a.length - sc.optimal_length))
+            theta_longer += int(t.length > a.length + 1e-9)
+            if sc.optimal_length > 0:
+                ratios.append(t.length / sc.optimal_length)
+        out[Path(map_rel).stem] = {
+            "lines": len(sample),
+            "astar_max_abs_error": worst_err,
+            "astar_exact": worst_err <= 1e-6,
+            "theta_longer_than_astar": theta_longer,
+            "theta_over_optimal_mean": float(np.mean(ratios)) if ratios else None,
+            "astar_mean_time_s": t_a / max(len(sample), 1),
+            "theta_mean_time_s": t_t / max(len(sample), 1),
+        }
+    return out
+
+
+def run(quick: bool = False) -> dict[str, Any]:
+    """All figures as a JSON-ready dict (``quick``: 3 seeds, no corner cutting, few lines)."""
+    seeds = 3 if quick else 20
+    t0 = time.perf_counter()
+    maps = []
+    for cc in (False,) if quick else (False, True):
+        for name in MAPS:
+            maps.append(bench_map(name, seeds, cc))
+    return {
+        "maps": maps,
+        "movingai": bench_movingai(5 if quick else 100),
+        "wall_time_s": time.perf_counter() - t0,
+        "note": "lengths in metres; 'best'/'worst' are the min/max over seeded runs;"
+                " reductions are (aco - iaco) / aco",
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="3 seeds, fewer cases")
+    parser.add_argument("--out", type=Path, help="also write the JSON here")
+    args = parser.parse_args(argv)
+    text = json.dumps(run(quick=args.quick), indent=1)
+    print(text)
+    if args.out:
+        args.out.write_text(text + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
