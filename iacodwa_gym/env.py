@@ -115,7 +115,7 @@ class EnvConfig:
         map: a shipped map name or a map file path (``load_map``), an :class:`OccupancyGrid`,
             or a generator family name ("caves", "rectangles", "rooms", "maze") to draw a new
             map every episode. None: the default map.
-        map_size: cells (int, or (rows, cols)) of generated maps.
+        map_size: cells (int, or (rows, cols)) of generated maps (None: the family's default).
         map_resolution: metres per cell of generated maps.
         start: (x, y) or (x, y, theta) in metres / radians, or None (map metadata, else
             sampled). A start without theta gets a heading drawn uniformly.
@@ -142,7 +142,7 @@ class EnvConfig:
     """
 
     map: Any = None
-    map_size: int | tuple[int, int] = 20
+    map_size: int | tuple[int, int] | None = None
     map_resolution: float = 1.0
     start: tuple[float, ...] | None = None
     goal: tuple[float, float] | None = None
@@ -200,16 +200,19 @@ class EnvConfig:
         if m is not None and not isinstance(m, (str, Path, OccupancyGrid)):
             fail("map", "must be a map name, a path, an OccupancyGrid or a generator family")
         size = self.map_size
-        if isinstance(size, (int, np.integer)) and not isinstance(size, bool):
-            size = (int(size), int(size))
-        if (
-            not isinstance(size, (tuple, list))
-            or len(size) != 2
-            or not all(isinstance(s, (int, np.integer)) and not isinstance(s, bool) for s in size)
-            or not all(4 <= s <= 4096 for s in size)
-        ):
-            fail("map_size", "must be an int or (rows, cols) with sides in [4, 4096]")
-        object.__setattr__(self, "map_size", (int(size[0]), int(size[1])))
+        if size is not None:
+            if isinstance(size, (int, np.integer)) and not isinstance(size, bool):
+                size = (int(size), int(size))
+            if (
+                not isinstance(size, (tuple, list))
+                or len(size) != 2
+                or not all(
+                    isinstance(s, (int, np.integer)) and not isinstance(s, bool) for s in size
+                )
+                or not all(4 <= s <= 4096 for s in size)
+            ):
+                fail("map_size", "must be None, an int or (rows, cols) with sides in [4, 4096]")
+            object.__setattr__(self, "map_size", (int(size[0]), int(size[1])))
         number("map_resolution", 0.0, 100.0, lo_open=True)
         # robot and sensor
         try:
@@ -330,7 +333,13 @@ def resolve_map(spec: Any) -> OccupancyGrid:
         raise ConfigError(f"{ENV_ID}: map {name!r}: {err}") from None
 
 
-def _generate_map(family: str, rng: np.random.Generator, size: tuple[int, int], res: float):
+def _generate_map(
+    family: str,
+    rng: np.random.Generator,
+    size: tuple[int, int] | None,
+    resolution: float,
+    radius: float,
+) -> OccupancyGrid:
     try:
         from iacodwa_gym.generators import generate
     except ImportError as err:
@@ -338,7 +347,10 @@ def _generate_map(family: str, rng: np.random.Generator, size: tuple[int, int], 
             f"{ENV_ID}: map {family!r} is a generator family but iacodwa_gym.generators is not"
             f" available ({err})"
         ) from None
-    return generate(family, rng, size=size, resolution=res)
+    kwargs: dict[str, Any] = {"resolution": resolution, "robot_radius": radius}
+    if size is not None:
+        kwargs["size"] = size
+    return generate(family, rng, **kwargs)
 
 
 # --------------------------------------------------------------------- static geometry
@@ -424,15 +436,23 @@ def build_static_geometry(
 
 # --------------------------------------------------------------------- geodesic distance
 @njit(cache=True)
-def _dijkstra(free: np.ndarray, sr: int, sc: int, d0: float, spacing: float) -> np.ndarray:
-    """8-connected Dijkstra on a lattice, no corner cutting, from one seed sample."""
+def _dijkstra(
+    free: np.ndarray, seeds_r: np.ndarray, seeds_c: np.ndarray, seeds_d: np.ndarray, spacing: float
+) -> np.ndarray:
+    """8-connected Dijkstra on a lattice, no corner cutting, from seeds with initial values."""
     h, w = free.shape
     dist = np.full((h, w), np.inf)
-    dist[sr, sc] = d0
     diag = spacing * math.sqrt(2.0)
     drs = (-1, 1, 0, 0, -1, -1, 1, 1)
     dcs = (0, 0, -1, 1, -1, 1, -1, 1)
-    heap = [(d0, sr * w + sc)]
+    heap = [(np.inf, -1)]
+    heap.pop()
+    for k in range(seeds_r.shape[0]):
+        r = seeds_r[k]
+        c = seeds_c[k]
+        if seeds_d[k] < dist[r, c]:
+            dist[r, c] = seeds_d[k]
+            heapq.heappush(heap, (seeds_d[k], r * w + c))
     while len(heap) > 0:
         d, idx = heapq.heappop(heap)
         r = idx // w
@@ -611,8 +631,16 @@ def geodesic_field(
     gr = min(max(h - 1 - int(math.floor((gy - grid.origin[1]) / s)), 0), h - 1)
     free = free.copy()
     free[gr, gc] = True  # the goal's own sample is always a seed
-    cx, cy = lattice.cell_to_world((gr, gc))
-    dist = _dijkstra(free, gr, gc, math.hypot(cx - gx, cy - gy), s)
+    # Seeds: the free samples within two spacings of the goal, at their straight distance
+    # (one seed at the goal's sample would add up to a diagonal spacing everywhere).
+    rr, cc = np.mgrid[max(gr - 2, 0) : min(gr + 3, h), max(gc - 2, 0) : min(gc + 3, w)]
+    rr, cc = rr.ravel(), cc.ravel()
+    keep = free[rr, cc]
+    rr, cc = rr[keep], cc[keep]
+    centres = lattice.cell_to_world(np.stack([rr, cc], axis=1))
+    d0 = np.hypot(centres[:, 0] - gx, centres[:, 1] - gy)
+    near = (d0 <= 2.0 * s) | ((rr == gr) & (cc == gc))
+    dist = _dijkstra(free, rr[near].astype(np.int64), cc[near].astype(np.int64), d0[near], s)
     reachable = np.isfinite(dist)
     edt, (ir, ic) = ndimage.distance_transform_edt(~reachable, return_indices=True)
     values = np.where(reachable, dist, dist[ir, ic] + edt * s)
@@ -803,32 +831,35 @@ class IndoorAGVEnv(gym.Env):
         cfg = self.config
         rng = self.np_random
         map_spec = opts.get("map")
+        radius = self.robot.radius
+        family = self._family
         if map_spec is not None:
-            if isinstance(map_spec, str) and map_spec in GENERATOR_FAMILIES:
-                grid = _generate_map(map_spec, rng, cfg.map_size, cfg.map_resolution)
-            else:
-                grid = resolve_map(map_spec)
-        elif self._family is not None:
-            grid = _generate_map(self._family, rng, cfg.map_size, cfg.map_resolution)
+            family = (
+                map_spec if isinstance(map_spec, str) and map_spec in GENERATOR_FAMILIES else None
+            )
+            grid = None if family else resolve_map(map_spec)
         else:
             grid = self._fixed_map
+        if family is not None:
+            grid = _generate_map(family, rng, cfg.map_size, cfg.map_resolution, radius)
         start = _check_point(opts["start"], "start option", True) if "start" in opts else cfg.start
         goal = _check_point(opts["goal"], "goal option", False) if "goal" in opts else cfg.goal
-        if (
+        from_meta = (
             start is None
             and goal is None
             and grid.meta.start is not None
             and grid.meta.goal is not None
-        ):
+        )
+        if from_meta:
             start, goal = tuple(grid.meta.start), tuple(grid.meta.goal)
         self.grid = grid
-        start, goal = self._place(grid, start, goal)
-        geo = self._geodesic(grid, goal)
-        if not geo.reaches(start[:2]):
-            raise ConfigError(
-                f"{ENV_ID}: start {start[:2]} and goal {goal} are not connected for a robot of"
-                f" radius {self.robot.radius:g} m on {grid!r}"
-            )
+        try:
+            start, goal, geo = self._episode_points(grid, start, goal)
+        except ConfigError:
+            if not (from_meta and family is not None):
+                raise
+            # A generated map's own start/goal may not suit this robot: draw others.
+            start, goal, geo = self._episode_points(grid, None, None)
         theta = start[2] if len(start) == 3 else float(rng.uniform(-math.pi, math.pi))
         self.start = np.array(start[:2], dtype=float)
         self.goal = np.array(goal, dtype=float)
@@ -875,6 +906,17 @@ class IndoorAGVEnv(gym.Env):
         if self.render_mode == "human":
             self.render()
         return obs, info
+
+    def _episode_points(self, grid: OccupancyGrid, start: Any, goal: Any):
+        """Checked (or drawn) start and goal, and the geodesic field to the goal."""
+        start, goal = self._place(grid, start, goal)
+        geo = self._geodesic(grid, goal)
+        if not geo.reaches(start[:2]):
+            raise ConfigError(
+                f"{ENV_ID}: start {start[:2]} and goal {goal} are not connected for a robot of"
+                f" radius {self.robot.radius:g} m on {grid!r}"
+            )
+        return start, goal, geo
 
     def _place(self, grid: OccupancyGrid, start: Any, goal: Any):
         """Check given start/goal; draw the missing ones from np_random."""
