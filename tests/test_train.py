@@ -1,0 +1,195 @@
+"""scripts/train.py: argument and config validation, and a short end-to-end training run."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+pytest.importorskip("stable_baselines3")
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "scripts"))
+
+import train as train_cli  # noqa: E402
+
+from planners.learned import (  # noqa: E402
+    ConfigError,
+    load_config,
+    parse_config,
+    parse_env_kwargs,
+)
+
+
+def _write_config(tmp_path: Path, algo: str, **changes) -> Path:
+    doc = yaml.safe_load((ROOT / "configs" / f"{algo}.yml").read_text())
+    doc["IndoorAGV-v0"].update(changes)
+    path = tmp_path / f"{algo}.yml"
+    path.write_text(yaml.safe_dump(doc))
+    return path
+
+
+# ----------------------------------------------------------------------------- bad arguments
+
+
+def test_unknown_algo_exits_nonzero(capsys):
+    with pytest.raises(SystemExit) as exc:
+        train_cli.main(["--algo", "dqn"])
+    assert exc.value.code == 2
+    assert "dqn" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("steps", ["0", "-5", "abc"])
+def test_non_positive_timesteps_exits_nonzero(steps, capsys):
+    with pytest.raises(SystemExit) as exc:
+        train_cli.main(["--algo", "ppo", "--timesteps", steps])
+    assert exc.value.code == 2
+    assert "positive integer" in capsys.readouterr().err
+
+
+def test_missing_env_entry_in_config(tmp_path, capsys):
+    path = tmp_path / "ppo.yml"
+    path.write_text(yaml.safe_dump({"CartPole-v1": {"n_timesteps": 10, "policy": "MlpPolicy"}}))
+    assert train_cli.main(["--algo", "ppo", "--config", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert "missing config key 'IndoorAGV-v0'" in err and "CartPole-v1" in err
+
+
+def test_missing_required_key(tmp_path, capsys):
+    doc = yaml.safe_load((ROOT / "configs" / "sac.yml").read_text())
+    del doc["IndoorAGV-v0"]["policy"]
+    path = tmp_path / "sac.yml"
+    path.write_text(yaml.safe_dump(doc))
+    assert train_cli.main(["--algo", "sac", "--config", str(path)]) == 2
+    assert "missing required key(s) 'policy'" in capsys.readouterr().err
+
+
+def test_unknown_config_key_is_named(tmp_path, capsys):
+    path = _write_config(tmp_path, "ppo", n_step=64)  # typo of n_steps
+    assert train_cli.main(["--algo", "ppo", "--config", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert "'n_step'" in err and "n_steps" in err  # names the key, lists the valid ones
+
+
+def test_sac_key_in_ppo_config_is_unknown():
+    with pytest.raises(ConfigError, match="buffer_size"):
+        parse_config({"n_timesteps": 10, "policy": "MlpPolicy", "buffer_size": 100}, "ppo")
+
+
+def test_missing_config_file(tmp_path, capsys):
+    assert train_cli.main(["--algo", "ppo", "--config", str(tmp_path / "none.yml")]) == 2
+    assert "none.yml" in capsys.readouterr().err
+
+
+def test_yaml_exponent_without_dot_is_explained():
+    with pytest.raises(ConfigError, match="3.0e-4"):
+        parse_config({"n_timesteps": 10, "policy": "MlpPolicy", "learning_rate": "3e-4"}, "ppo")
+
+
+def test_bad_values_rejected():
+    base = {"n_timesteps": 10, "policy": "MlpPolicy"}
+    with pytest.raises(ConfigError, match="n_timesteps"):
+        parse_config(dict(base, n_timesteps=0), "ppo")
+    with pytest.raises(ConfigError, match="policy"):
+        parse_config(dict(base, policy="CnnPolicy"), "ppo")
+    with pytest.raises(ConfigError, match="activation_fn"):
+        parse_config(dict(base, policy_kwargs={"activation_fn": "nn.Tanh"}), "ppo")
+    with pytest.raises(ConfigError, match="curriculum"):
+        parse_config(dict(base, curriculum={"start": 0.0, "stop": 1.0}), "ppo")
+
+
+def test_resume_missing_file(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exc:
+        train_cli.main(["--algo", "ppo", "--resume", str(tmp_path / "gone.zip")])
+    assert exc.value.code == 2
+    assert "gone.zip" in capsys.readouterr().err
+
+
+def test_env_kwargs_parsed_as_yaml_values():
+    kw = parse_env_kwargs(["map=caves", "map_size=20", "goal=[1.5, 2.0]", "x=true", "s=1e-3"])
+    assert kw == {"map": "caves", "map_size": 20, "goal": [1.5, 2.0], "x": True, "s": "1e-3"}
+    with pytest.raises(ValueError, match="KEY=VALUE"):
+        parse_env_kwargs(["map"])
+    with pytest.raises(ValueError, match="KEY=VALUE"):
+        parse_env_kwargs(["=3"])
+
+
+def test_shipped_configs_are_valid():
+    for algo in ("ppo", "sac"):
+        cfg = load_config(algo)
+        assert cfg.algo == algo and cfg.n_timesteps > 0
+        assert cfg.policy in ("MlpPolicy", "MultiInputPolicy")
+        # the round trip through YAML gives the same entry back
+        assert parse_config(cfg.to_dict()["IndoorAGV-v0"], algo) == cfg
+
+
+# ------------------------------------------------------------------------- the real env
+
+
+def _env_or_skip():
+    try:
+        import gymnasium as gym
+
+        import iacodwa_gym  # noqa: F401
+
+        gym.spec("IndoorAGV-v0")
+    except Exception:  # pragma: no cover - until the env lands
+        pytest.skip("IndoorAGV-v0 is not registered")
+
+
+def test_bad_env_kwarg_exits_nonzero(capsys):
+    _env_or_skip()
+    assert train_cli.main(["--algo", "ppo", "--env-kwargs", "no_such_kwarg=1"]) == 2
+    assert "no_such_kwarg" in capsys.readouterr().err
+    assert train_cli.main(["--algo", "ppo", "--env-kwargs", "map=volcano"]) == 2
+    assert "volcano" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_short_training_run_saves_loads_and_evaluates(tmp_path):
+    """A few thousand PPO steps through the CLI, then the saved model plays through evaluate."""
+    _env_or_skip()
+    from planners.evaluation import EpisodeSpec, evaluate
+    from planners.learned import LearnedPolicy
+
+    cfg = _write_config(tmp_path, "ppo", n_steps=256, batch_size=128, n_epochs=2)
+    out = tmp_path / "run"
+    argv = [
+        "--algo", "ppo", "--config", str(cfg), "--timesteps", "1024", "--n-envs", "2",
+        "--vec-env", "dummy", "--eval-freq", "512", "--eval-episodes", "2", "--out", str(out),
+        "--no-progress", "--env-kwargs", "map=[caves, rectangles]", "map_size=20",
+        "max_steps=150",
+    ]  # fmt: skip
+    assert train_cli.main(argv) == 0
+    for name in ("best_model.zip", "last_model.zip", "config.yml", "args.json",
+                 "evaluations.npz", "learning_curve.csv", "learning_curve.png"):  # fmt: skip
+        assert (out / name).is_file(), name
+    assert any((out / "tb").rglob("events.out.tfevents*"))
+    saved = json.loads((out / "args.json").read_text())
+    assert saved["argv"] == argv and saved["command"].startswith("python scripts/train.py")
+    assert yaml.safe_load((out / "config.yml").read_text())["IndoorAGV-v0"]["n_timesteps"] == 1024
+    evals = np.load(out / "evaluations.npz")
+    assert evals["timesteps"].tolist() == [512, 1024]
+
+    policy = LearnedPolicy("ppo", model=out)  # a run directory: its best_model.zip
+    assert policy.path == out / "best_model.zip"
+    eps = evaluate(
+        [
+            EpisodeSpec(
+                "ppo", 3, {"map": "caves", "map_size": 20}, {"model": str(out / "last_model.zip")}
+            )
+        ]
+    )
+    assert eps[0]["policy"] == "ppo" and isinstance(eps[0]["success"], bool)
+
+    # resuming carries the step count on
+    argv2 = argv[:]
+    argv2[argv2.index("--timesteps") + 1] = "512"
+    assert train_cli.main(argv2 + ["--resume", str(out / "last_model.zip")]) == 0
+    from stable_baselines3 import PPO
+
+    assert PPO.load(out / "last_model.zip").num_timesteps >= 1536
