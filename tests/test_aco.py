@@ -1,0 +1,333 @@
+"""ACO and IACO: each equation's unit behaviour, the colony's guarantees, every registered
+planner on the edge cases."""
+
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from iacodwa_gym.maps import OccupancyGrid
+from planners.aco import (
+    TURN_CLASSES,
+    ACOConfig,
+    _update_pheromone,
+    ant_levels,
+    direction_factor,
+    distance_factor,
+    graded_deposits,
+    paper_heuristic,
+    q0_schedule,
+    weight_schedule,
+)
+from planners.base import PlanStatus
+from planners.grid_search import polyline_free
+from planners.registry import make_planner, planner_names
+
+SHARED = Path(__file__).resolve().parents[1].parent / "shared"
+ACO_MAP = SHARED / "benchmarks" / "aco" / "aco_classic_20x20.txt"
+FAST = {"ants": 10, "iterations": 15}
+
+
+def centre(grid: OccupancyGrid, r: int, c: int) -> tuple[float, float]:
+    x, y = grid.cell_to_world((r, c))
+    return float(x), float(y)
+
+
+def maze() -> OccupancyGrid:
+    """12 x 12 with walls, pockets (dead ends) and two routes."""
+    cells = np.zeros((12, 12), bool)
+    cells[3, 0:9] = True
+    cells[7, 3:12] = True
+    cells[3:6, 5] = True  # a pocket under the first wall
+    cells[8:11, 8] = True
+    return OccupancyGrid(cells)
+
+
+# --------------------------------------------------------------------- Eqs. (5)-(6)
+def test_direction_factor_eq6():
+    assert direction_factor(180.0) == pytest.approx(0.1)
+    assert direction_factor(90.0) == pytest.approx(4.0)
+    assert direction_factor(135.0) == pytest.approx(360 / 135)
+    assert direction_factor(45.0) == pytest.approx(8.0)
+    assert math.isinf(direction_factor(0.0))
+    # Sharper corners (smaller psi) get larger factors, hence smaller eta.
+    c = direction_factor([180.0, 135.0, 90.0, 45.0])
+    assert (np.diff(c) > 0).all()
+
+
+def test_distance_factor_and_heuristic_eq5():
+    assert distance_factor((3.0, 4.0), (0.0, 0.0)) == pytest.approx(25.0 ** (1 / 3))
+    assert distance_factor((2.0, 2.0), (2.0, 2.0)) == 0.0
+    d = distance_factor([[1.0, 0.0], [5.0, 0.0]], [0.0, 0.0])
+    eta = paper_heuristic(d, 0.1, a=0.7, b=0.3)
+    assert eta[0] == pytest.approx(1 / (0.7 * 1.0 + 0.3 * 0.1))
+    assert eta[0] > eta[1]  # closer to the goal: more attractive
+    # Going straight beats turning at equal distance.
+    assert paper_heuristic(2.0, direction_factor(180.0)) > paper_heuristic(
+        2.0, direction_factor(135.0)
+    )
+
+
+def test_turn_classes_match_psi():
+    # NEIGHBOUR_OFFSETS: 0 up, 1 down, 2 left, 3 right, 4 up-left, 5 up-right, ...
+    assert TURN_CLASSES[0, 0] == 0  # straight on: psi = 180
+    assert TURN_CLASSES[0, 5] == 1  # 45 deg turn: psi = 135
+    assert TURN_CLASSES[0, 3] == 2  # 90 deg: psi = 90
+    assert TURN_CLASSES[0, 7] == 3  # 135 deg: psi = 45
+    assert TURN_CLASSES[0, 1] == 4  # straight back
+    assert (TURN_CLASSES[8] == 0).all()  # first move: no previous node
+
+
+# --------------------------------------------------------------------- Eqs. (8)-(9)
+def test_q0_schedule_eq8():
+    q = q0_schedule(0.9, 100)
+    assert q[0] == pytest.approx(100 / 101 * math.exp(0.9 - 1))
+    assert q[1] == pytest.approx(100 / 102 * math.exp(q[0] - 1))  # recursive in q0
+    assert (np.diff(q) < 0).all() and (q > 0).all() and (q < 1).all()
+    assert q[-1] == pytest.approx(0.5 * math.exp(q[-2] - 1))
+
+
+def test_weight_schedule_eq9():
+    alpha, beta = weight_schedule(0.5, 1.5, 2.5, 8.5, 100)
+    assert alpha[-1] == pytest.approx(1.5) and beta[-1] == pytest.approx(2.5)
+    assert alpha[0] == pytest.approx(0.5 + 1.0 / 100) and beta[0] == pytest.approx(8.5 - 6 / 100)
+    assert np.allclose(np.diff(alpha), 0.01) and np.allclose(np.diff(beta), -0.06)
+    planner = make_planner("iaco")
+    a, b, q = planner.schedules()
+    assert np.allclose(a, alpha) and np.allclose(b, beta) and np.allclose(q, q0_schedule(0.9, 100))
+    a, b, q = make_planner("aco").schedules()
+    assert (a == 1).all() and (b == 7).all() and (q == 0).all()  # roulette only
+
+
+# --------------------------------------------------------------------- Eqs. (10)-(17)
+def test_grading_eqs10_11():
+    lengths = np.array([30.0, 30.0, 31.0, 40.0, np.inf])
+    fit, level = ant_levels(lengths, R=0.95)
+    assert fit[:4] == pytest.approx([1.0, 1.0, 30 / 31, 30 / 40])
+    assert level.tolist() == [1, 1, 2, 3, 3]
+    _, level = ant_levels(lengths, R=0.5)
+    assert level.tolist() == [1, 1, 2, 2, 3]
+
+
+def test_graded_deposits_eq14():
+    lengths = np.array([30.0, 31.0, 40.0])
+    d = graded_deposits(lengths, R=0.95, Q=1.0)
+    la = lengths.mean()
+    assert d[0] == pytest.approx(1 / 30 + 1 / la - 1 / 40)
+    fit = 30 / 31
+    assert d[1] == pytest.approx(2 * fit / 31 - fit / 40)
+    assert d[2] == 0.0  # third level lays nothing
+    assert (d >= 0).all()
+    assert graded_deposits([np.inf, np.inf], 0.95, 1.0).tolist() == [0.0, 0.0]
+
+
+def _line_paths(n_cells: int, ants: list[list[int]]):
+    """Paths along a row of cells, moving right (move 3) each step."""
+    paths = np.zeros((len(ants), n_cells), dtype=np.int64)
+    moves = np.full((len(ants), n_cells), 3, dtype=np.int64)
+    counts = np.zeros(len(ants), dtype=np.int64)
+    for a, cells in enumerate(ants):
+        paths[a, : len(cells)] = cells
+        counts[a] = len(cells)
+    return paths, moves, counts
+
+
+def test_classic_update_eqs2_4():
+    tau = np.ones((4, 8))
+    paths, moves, counts = _line_paths(4, [[0, 1, 2], [0, 1]])
+    lengths = np.array([2.0, 1.0])
+    _update_pheromone(tau, paths, moves, counts, lengths, 0.3, 1.0, False, 0.95, False,
+                      1e-9, 1e9)
+    assert tau[0, 3] == pytest.approx(0.7 + 1 / 2 + 1 / 1)  # both ants used 0 -> 1
+    assert tau[1, 3] == pytest.approx(0.7 + 1 / 2)
+    assert tau[2, 3] == pytest.approx(0.7)
+    assert tau[0, 0] == pytest.approx(0.7)
+
+
+def test_reward_penalty_eqs15_17_and_bounds():
+    tau = np.full((4, 8), 0.01)
+    paths, moves, counts = _line_paths(4, [[0, 1], [0, 1, 2, 3]])
+    lengths = np.array([1.0, 3.0])
+    _update_pheromone(tau, paths, moves, counts, lengths, 0.3, 1.0, True, 0.95, True,
+                      1e-3, 0.5)
+    lb, lw, la = 1.0, 3.0, 2.0
+    first = 1 / lb + 1 / la - 1 / lw
+    # Best path: evaporation + its graded deposit + rho Q / L_b - (worst shares this move).
+    expect = 0.007 + first + 0.3 / lb - 1 / lw
+    assert tau[0, 3] == pytest.approx(min(expect, 0.5))
+    # The worst ant is third-level (fit 1/3 < R): only the penalty, which would go negative.
+    assert 0.007 - 1 / lw < 0
+    assert tau[2, 3] == pytest.approx(1e-3)  # clipped at tau_min
+    tau2 = np.full((4, 8), 100.0)
+    _update_pheromone(tau2, paths, moves, counts, lengths, 0.3, 1.0, True, 0.95, True,
+                      1e-3, 0.5)
+    assert tau2.max() == pytest.approx(0.5)  # clipped at tau_max
+
+
+# --------------------------------------------------------------------- config
+@pytest.mark.parametrize(
+    "bad,match",
+    [
+        ({"rho": 1.0}, "rho"),
+        ({"rho": 0.0}, "rho"),
+        ({"ants": 0}, "ants"),
+        ({"iterations": 2.5}, "iterations"),
+        ({"heuristic": "manhattan"}, "heuristic"),
+        ({"dead_end": "wait"}, "dead_end"),
+        ({"tau_min": 2.0, "tau_max": 1.0}, "tau_min"),
+        ({"q0": 1.5}, "q0"),
+        ({"R": 1.0}, "R"),
+        ({"alpha_min": 2.0}, "alpha_min"),
+        ({"key_nodes": 1}, "key_nodes"),
+        ({"seed": -1}, "seed"),
+        ({"beta": float("nan")}, "beta"),
+    ],
+)
+def test_config_validation(bad, match):
+    with pytest.raises(ValueError, match=match):
+        ACOConfig(**bad)
+
+
+def test_config_is_frozen():
+    cfg = ACOConfig()
+    with pytest.raises(AttributeError):
+        cfg.ants = 3  # type: ignore[misc]
+
+
+# --------------------------------------------------------------------- the colony
+@pytest.mark.parametrize("name", ["aco", "iaco-exp1", "iaco-exp2", "iaco-exp3", "iaco"])
+def test_colony_paths_are_valid(name):
+    grid = maze()
+    s, g = centre(grid, 0, 0), centre(grid, 11, 11)
+    res = make_planner(name, seed=1, **FAST).plan(grid, s, g)
+    assert res.found
+    gp = res.grid_path
+    assert tuple(gp[0]) == (0, 0) and tuple(gp[-1]) == (11, 11)
+    steps = np.abs(np.diff(gp, axis=0))
+    assert steps.max() == 1 and (steps.sum(axis=1) >= 1).all()  # 8-connected moves
+    assert len({tuple(c) for c in gp}) == len(gp)  # tabu: no cell twice
+    assert not grid.cells[gp[:, 0], gp[:, 1]].any()
+    assert polyline_free(grid, res.path)
+    # History: best so far, non-increasing; iterations_to_best where the final best appeared.
+    h = res.history
+    assert len(h) == FAST["iterations"] and (np.diff(h) <= 1e-12).all()
+    assert h[res.iterations_to_best - 1] == pytest.approx(h[-1])
+    if res.iterations_to_best > 1:
+        assert h[res.iterations_to_best - 2] > h[-1]
+    grid_len = np.hypot(*np.diff(grid.cell_to_world(gp), axis=0).T).sum()
+    assert grid_len == pytest.approx(h[-1])
+    # Key nodes are a subsequence of the grid path's points and never longer.
+    k = res.key_nodes
+    assert np.allclose(k[0], s) and np.allclose(k[-1], g)
+    assert res.length <= grid_len + 1e-9 if name == "iaco" else res.length == pytest.approx(
+        grid_len
+    )
+
+
+def test_determinism_under_seed():
+    grid = maze()
+    s, g = centre(grid, 0, 0), centre(grid, 11, 11)
+    for name in ("aco", "iaco"):
+        a = make_planner(name, seed=7, **FAST).plan(grid, s, g)
+        b = make_planner(name, seed=7, **FAST).plan(grid, s, g)
+        assert np.array_equal(a.grid_path, b.grid_path)
+        assert np.array_equal(a.history, b.history)
+        assert a.iterations_to_best == b.iterations_to_best
+    runs = {make_planner("aco", seed=s_, **FAST).plan(grid, s, g).history.tobytes()
+            for s_ in range(6)}
+    assert len(runs) > 1  # the seed matters
+
+
+def test_dead_ends_backtrack_or_discard_and_walks_are_capped():
+    # A comb: many dead-end teeth hanging off a corridor.
+    cells = np.ones((9, 15), bool)
+    cells[1, 1:14] = False
+    for c in range(1, 14, 2):
+        cells[2:8, c] = False
+    cells[7, 13] = False
+    grid = OccupancyGrid(cells)
+    s, g = centre(grid, 7, 1), centre(grid, 7, 13)
+    res = make_planner("aco", seed=0, **FAST).plan(grid, s, g)
+    assert res.found and res.length == pytest.approx(6 + 12 + 6)
+    res = make_planner("aco", seed=0, dead_end="discard", **FAST).plan(grid, s, g)
+    assert res.status in (PlanStatus.FOUND, PlanStatus.NO_PATH)
+    if res.found:
+        assert polyline_free(grid, res.path)
+    t0 = time.perf_counter()
+    res = make_planner("aco", seed=0, max_steps=5, **FAST).plan(grid, s, g)
+    assert res.status is PlanStatus.NO_PATH and "no ant reached" in res.message
+    assert time.perf_counter() - t0 < 2.0
+    assert np.isinf(res.history).all()
+
+
+def test_select_key_nodes_and_taut_never_worse():
+    grid = maze()
+    s, g = centre(grid, 0, 0), centre(grid, 11, 11)
+    base = make_planner("iaco", seed=3, **FAST).plan(grid, s, g)
+    sel = make_planner("iaco", seed=3, select="key_nodes", **FAST).plan(grid, s, g)
+    taut = make_planner("iaco-taut", seed=3, **FAST).plan(grid, s, g)
+    assert sel.length <= base.length + 1e-9
+    assert taut.length <= sel.length + 1e-9
+    assert polyline_free(grid, taut.path)
+    assert np.array_equal(sel.history, base.history)  # same colony, other choice
+
+
+@pytest.mark.skipif(not ACO_MAP.is_file(), reason="shared/benchmarks not present")
+def test_iaco_on_the_classic_map_beats_aco():
+    rows = ACO_MAP.read_text().split()
+    grid = OccupancyGrid(np.array([[ch == "1" for ch in r] for r in rows]))
+    s, g = (0.5, 19.5), (19.5, 0.5)
+    aco = [make_planner("aco", seed=i).plan(grid, s, g) for i in range(2)]
+    iaco = [make_planner("iaco", seed=i).plan(grid, s, g) for i in range(2)]
+    assert all(r.found for r in aco + iaco)
+    assert min(r.length for r in iaco) < min(r.length for r in aco)
+    assert min(r.turns for r in iaco) < min(r.turns for r in aco)
+    for r in iaco:
+        assert polyline_free(grid, r.path)
+        assert r.time_s < 5.0
+
+
+# --------------------------------------------------------------------- every planner
+@pytest.mark.parametrize("name", planner_names())
+def test_every_planner_on_edge_cases(name):
+    params = FAST if "aco" in name else {}
+    cells = np.zeros((6, 7), bool)
+    cells[:, 3] = True  # a wall splits the map
+    cells[0, 0] = True
+    grid = OccupancyGrid(cells)
+    planner = make_planner(name, seed=0, **params)
+    res = planner.plan(grid, (1.5, 2.5), (1.5, 2.5))
+    assert res.found and res.length == 0.0 and res.turns == 0
+    t0 = time.perf_counter()
+    res = planner.plan(grid, (1.5, 2.5), (5.5, 2.5))
+    assert res.status is PlanStatus.NO_PATH and time.perf_counter() - t0 < 1.0
+    assert len(res.path) == 0 and math.isinf(res.length)
+    assert planner.plan(grid, (0.5, 5.5), (1.5, 1.5)).status is PlanStatus.INVALID_QUERY
+    assert planner.plan(grid, (1.5, 1.5), (3.5, 1.5)).status is PlanStatus.INVALID_QUERY
+    assert planner.plan(grid, (1.5, 1.5), (-1.0, 1.5)).status is PlanStatus.INVALID_QUERY
+    # A start on the map's top edge belongs to the top row.
+    res = planner.plan(grid, (1.5, 6.0), (2.5, 0.5))
+    assert res.found and polyline_free(grid, res.path)
+
+
+@pytest.mark.parametrize("name", planner_names())
+def test_every_planner_in_a_one_cell_corridor(name):
+    params = FAST if "aco" in name else {}
+    cells = np.ones((7, 9), bool)
+    cells[1, 1:8] = False
+    cells[1:6, 7] = False
+    cells[5, 1:8] = False
+    grid = OccupancyGrid(cells)
+    for cc in (False, True):
+        res = make_planner(name, seed=0, corner_cutting=cc, **params).plan(
+            grid, centre(grid, 1, 1), centre(grid, 5, 1)
+        )
+        assert res.found and res.corner_cutting is cc
+        assert polyline_free(grid, res.path, cc)
+        # Cutting a corridor corner turns twice by 45 degrees instead of once by 90.
+        assert res.turns == 2 if not cc else res.turns in (2, 3, 4)
+        assert res.length <= 16 + 1e-9
