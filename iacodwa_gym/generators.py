@@ -298,20 +298,28 @@ def caves(
     survive = _int_at_least(survive, 0, "caves: survive")
     if birth > 8 or survive > 8:
         raise MapError(f"caves: birth and survive count neighbours (<= 8), got {birth}, {survive}")
-    kernel = np.ones((3, 3), dtype=np.int32)
-    kernel[1, 1] = 0
 
     def build(rows: int, cols: int) -> np.ndarray:
         cells = rng.random((rows, cols)) < fill
         for _ in range(smoothing):
-            n = ndimage.convolve(cells.astype(np.int32), kernel, mode="constant", cval=1)
-            cells = np.where(cells, n >= survive, n >= birth)
+            cells = automaton_step(cells, birth, survive)
         return cells
 
     args = _args(size=size, resolution=resolution, robot_radius=robot_radius, fill=fill,
                  smoothing=smoothing, birth=birth, survive=survive)
     return _finish("caves", rng, build, size, resolution, robot_radius, min_distance,
                    max_tries, start, goal, min_corridor, args)
+
+
+_RING = np.array([[1, 1, 1], [1, 0, 1], [1, 1, 1]], dtype=np.int32)
+
+
+def automaton_step(cells: np.ndarray, birth: int = 5, survive: int = 4) -> np.ndarray:
+    """One step of the cave automaton: a free cell becomes blocked if at least ``birth`` of
+    its 8 neighbours are blocked, a blocked cell stays blocked if at least ``survive`` are;
+    the outside counts as blocked."""
+    n = ndimage.convolve(np.asarray(cells, dtype=np.int32), _RING, mode="constant", cval=1)
+    return np.where(cells, n >= survive, n >= birth)
 
 
 def rectangles(

@@ -30,6 +30,7 @@ import io
 import math
 import os
 import re
+import zlib
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
@@ -511,9 +512,11 @@ def parse_npy(data: bytes, where: str = "<npy>") -> np.ndarray:
             raise MapError(f"{where}: unsupported .npy format version {version}")
     except MapError:
         raise
-    except (ValueError, TypeError, SyntaxError, EOFError, OSError, OverflowError) as err:
+    except Exception as err:  # noqa: BLE001
+        # numpy parses the header with ast/tokenize and np.dtype; a damaged header can fail
+        # in many ways (ValueError, SyntaxError, tokenize.TokenError, TypeError, ...).
         msg = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
-        raise MapError(f"{where}: not a valid .npy file: {msg}") from None
+        raise MapError(f"{where}: not a valid .npy file: {type(err).__name__}: {msg}") from None
     if dtype.hasobject or dtype.kind not in "biuf" or dtype.fields is not None:
         raise MapError(f"{where}: array dtype {dtype} is not boolean, integer or float")
     if len(shape) != 2 or shape[0] <= 0 or shape[1] <= 0:
@@ -640,6 +643,31 @@ def format_pgm(pixels: np.ndarray) -> bytes:
     return f"P5\n{w} {h}\n255\n".encode("ascii") + np.ascontiguousarray(pixels, np.uint8).tobytes()
 
 
+_PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
+
+def _check_png_chunks(data: bytes, where: str) -> None:
+    """Verify every chunk's CRC up to IEND: pillow skips the CRC of the image data (IDAT), so
+    a damaged PNG could otherwise decode to wrong pixels without an error."""
+    pos = len(_PNG_SIGNATURE)
+    while True:
+        if pos + 12 > len(data):
+            raise MapError(f"{where}: truncated PNG (no IEND chunk)")
+        length = int.from_bytes(data[pos : pos + 4], "big")
+        kind = data[pos + 4 : pos + 8]
+        end = pos + 12 + length
+        if length > 2**31 - 1 or end > len(data):
+            raise MapError(f"{where}: truncated or damaged PNG chunk {kind!r} at offset {pos}")
+        crc = int.from_bytes(data[end - 4 : end], "big")
+        if zlib.crc32(data[pos + 4 : end - 4]) != crc:
+            raise MapError(f"{where}: damaged PNG: CRC mismatch in chunk {kind!r} at offset {pos}")
+        pos = end
+        if kind == b"IEND":
+            break
+    if pos != len(data):
+        raise MapError(f"{where}: {len(data) - pos} unexpected bytes after the PNG's IEND chunk")
+
+
 def _read_image(path: Path, where: str) -> tuple[np.ndarray, np.ndarray | None]:
     """(shade in [0, 1] with 1 = white, alpha in [0, 1] or None) of an image file.
 
@@ -649,6 +677,8 @@ def _read_image(path: Path, where: str) -> tuple[np.ndarray, np.ndarray | None]:
     if data[:2] in (b"P5", b"P2"):
         arr, maxval = parse_pgm(data, where)
         return arr / maxval, None
+    if data[:8] == _PNG_SIGNATURE:
+        _check_png_chunks(data, where)
     # Pillow can fail on a damaged file in many ways (OSError, SyntaxError, struct.error,
     # ValueError, EOFError, ...): any failure to decode is reported as a MapError.
     from PIL import Image

@@ -391,7 +391,9 @@ def _bilinear(values: np.ndarray, s: float, ox: float, oy: float, p: np.ndarray)
 
 def inflation_kernel(radius_cells: float) -> np.ndarray:
     """Offsets (dr, dc) of blocked squares within ``radius_cells`` of a cell centre."""
-    n = int(math.floor(radius_cells + 0.5))
+    # The same 1e-9 tolerance as the distance test below, so that a radius like 0.35 m at
+    # 0.1 m cells (3.4999999999999996 cells) still reaches the square at offset 4.
+    n = int(math.floor(radius_cells + 0.5 + 1e-9))
     d = np.arange(-n, n + 1)
     dr = np.maximum(np.abs(d)[:, None] - 0.5, 0.0)
     dc = np.maximum(np.abs(d)[None, :] - 0.5, 0.0)

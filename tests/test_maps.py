@@ -440,6 +440,18 @@ def test_ros_yaml_with_p5_png_raw_and_scale(scratch: Path) -> None:
     assert (g.cells == np.array([[0, 1, 1, 1]], bool)).all()
 
 
+def test_png_with_damaged_image_data_is_rejected(scratch: Path) -> None:
+    buf = io.BytesIO()
+    Image.fromarray(np.full((4, 4), 254, np.uint8), "L").save(buf, format="PNG")
+    data = bytearray(buf.getvalue())
+    idat = data.index(b"IDAT")
+    data[idat + 6] ^= 0x10  # inside the compressed pixels; pillow does not check this CRC
+    with pytest.raises(MapError, match="CRC mismatch in chunk b'IDAT'"):
+        load_map(write(scratch / "idat.png", bytes(data)))
+    with pytest.raises(MapError, match="unexpected bytes after the PNG"):
+        load_map(write(scratch / "tail.png", buf.getvalue() + b"x"))
+
+
 def test_image_alone_uses_ros_defaults(scratch: Path) -> None:
     g = load_map(write(scratch / "alone.pgm", map_io.format_pgm(np.array([[0, 254, 205]]))),
                  resolution=0.1)
@@ -524,7 +536,8 @@ BAD_FILES = [
     ("count.pgm", b"P2\n2 2\n255\n1 2 3\n", "needs 4 pixel values"),
     ("p6.pgm", b"P6\n2 2\n255\n\x00\x00\x00", "cannot decode image"),
     ("magic.pgm", b"GIF89a", "cannot decode image"),
-    ("junk.png", b"\x89PNG\r\n\x1a\nnot really", "cannot decode image"),
+    ("junk.png", b"\x89PNG\r\n\x1a\nnot really", "truncated PNG"),
+    ("crc.png", b"\x89PNG\r\n\x1a\n\x00\x00\x00\x00IEND\x00\x00\x00\x00", "CRC mismatch"),
 ]
 
 
