@@ -8,3 +8,8 @@ source: >-
 licence: unknown (the source repository has no licence file; original author not documented)
 start: [0.5, 19.5]
 goal: [19.5, 0.5]
+tasks:
+  # Table 1 (Section 6.1), the default task.
+  table1: {start: [0.5, 19.5], goal: [19.5, 0.5]}
+  # Section 6.3.1 (IACO-DWA on a 20x20 map; the article's map is not public, this is a stand-in).
+  sec_6_3_1: {start: [1.5, 0.5], goal: [18.5, 18.5]}
