@@ -33,7 +33,6 @@ from scipy.sparse.csgraph import dijkstra
 from iacodwa_gym.maps import (
     NEIGHBOUR_COSTS,
     NEIGHBOUR_OFFSETS,
-    MapMeta,
     OccupancyGrid,
     neighbour_mask,
 )
@@ -680,23 +679,3 @@ def read_scen(path: str | Path) -> list[Scenario]:
             raise ValueError(f"{p}:{no}: malformed number in {line!r}") from err
         out.append(Scenario(b, parts[1], mw, mh, (sx, sy), (gx, gy), opt))
     return out
-
-
-def read_movingai_map(path: str | Path) -> OccupancyGrid:
-    """Read a Moving AI ``.map`` file onto a 1 m grid (``.``, ``G``, ``S`` free; others blocked)."""
-    p = Path(path)
-    try:
-        lines = p.read_text().replace("\r", "").splitlines()
-    except OSError as err:
-        raise ValueError(f"cannot read map file {p}: {err}") from err
-    try:
-        h = int(next(ln.split()[1] for ln in lines[:4] if ln.startswith("height")))
-        w = int(next(ln.split()[1] for ln in lines[:4] if ln.startswith("width")))
-        first = lines.index("map") + 1
-    except (StopIteration, ValueError, IndexError) as err:
-        raise ValueError(f"{p}: not a Moving AI map (need height, width and 'map' lines)") from err
-    rows = lines[first : first + h]
-    if len(rows) != h or any(len(r) < w for r in rows):
-        raise ValueError(f"{p}: expected {h} rows of {w} characters after 'map'")
-    arr = np.array([list(r[:w]) for r in rows])
-    return OccupancyGrid(~np.isin(arr, [".", "G", "S"]), 1.0, (0.0, 0.0), MapMeta(name=p.stem))

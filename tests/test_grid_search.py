@@ -11,7 +11,7 @@ import pytest
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from iacodwa_gym.maps import NEIGHBOUR_COSTS, OccupancyGrid
+from iacodwa_gym.maps import NEIGHBOUR_COSTS, OccupancyGrid, load_map
 from planners.base import PlanStatus
 from planners.grid_search import (
     AStar,
@@ -36,14 +36,6 @@ MOVINGAI = SHARED / "benchmarks" / "movingai"
 def read_01(path: Path) -> OccupancyGrid:
     rows = path.read_text().split()
     return OccupancyGrid(np.array([[ch == "1" for ch in r] for r in rows]))
-
-
-def read_movingai(path: Path) -> OccupancyGrid:
-    lines = path.read_text().replace("\r", "").splitlines()
-    h = int(lines[1].split()[1])
-    w = int(lines[2].split()[1])
-    rows = lines[4 : 4 + h]
-    return OccupancyGrid(np.array([[ch not in ".GS" for ch in r[:w]] for r in rows]))
 
 
 def random_grid(rng: np.random.Generator, h: int, w: int, p: float) -> OccupancyGrid:
@@ -200,7 +192,7 @@ def _movingai_cases():
 @pytest.mark.skipif(not MOVINGAI.is_dir(), reason="shared/benchmarks not present")
 @pytest.mark.parametrize("map_path,scen_path,n", _movingai_cases(), ids=lambda v: str(v)[-24:])
 def test_astar_matches_movingai_optimum_and_theta_is_never_longer(map_path, scen_path, n):
-    grid = read_movingai(map_path)
+    grid = load_map(map_path)
     lines = read_scen(scen_path)
     step = max(1, len(lines) // n)
     astar, theta = AStar(), ThetaStar()
@@ -211,6 +203,25 @@ def test_astar_matches_movingai_optimum_and_theta_is_never_longer(map_path, scen
         assert a.length == pytest.approx(sc.optimal_length, abs=1e-6), sc
         t = theta.plan(grid, s, g)
         assert t.found and t.length <= a.length + 1e-9, sc
+
+
+@pytest.mark.skipif(not ACO_MAP.is_file(), reason="shared/benchmarks not present")
+def test_astar_matches_aco_ground_truth_both_move_models():
+    import csv
+
+    truth = {}
+    with open(ACO_MAP.parent / "aco_ground_truth.csv") as fh:
+        for row in csv.DictReader(fh):
+            truth[row["file"]] = row
+    grid = read_01(ACO_MAP)
+    row = truth[ACO_MAP.name]
+    s, g = centre(grid, 0, 0), centre(grid, 19, 19)
+    for cc, key in ((True, "opt_len_8conn_cornercut"), (False, "opt_len_8conn_nocornercut")):
+        res = AStar(GridSearchConfig(corner_cutting=cc)).plan(grid, s, g)
+        assert res.length == pytest.approx(float(row[key]), abs=1e-6)
+        theta = ThetaStar(GridSearchConfig(corner_cutting=cc)).plan(grid, s, g)
+        vis = VisibilityGraph(VisibilityConfig(corner_cutting=cc)).plan(grid, s, g)
+        assert vis.length <= theta.length <= res.length
 
 
 # --------------------------------------------------------------------- edge cases
