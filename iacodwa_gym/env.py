@@ -22,10 +22,10 @@ from numba import njit
 from scipy import ndimage
 
 from iacodwa_gym import maps as _maps
-from iacodwa_gym.maps import MapError, MapMeta, OccupancyGrid
+from iacodwa_gym.maps import MapError, OccupancyGrid
 from iacodwa_gym.metrics import trajectory_metrics
 from iacodwa_gym.robot import DiffDriveBody, RobotPreset, get_preset
-from iacodwa_gym.sensors import SensorConfig, cast_rays, get_sensor
+from iacodwa_gym.sensors import SensorConfig, cast_rays, endpoints_into, get_sensor
 
 ENV_ID = "IndoorAGV-v0"
 ROBOT_COLLISION_TYPE = 1
@@ -101,12 +101,6 @@ class RewardWeights:
 DEFAULT_MAP = "aco_classic_20x20"
 
 
-def _default_map() -> str:
-    # The built-in map stands in until the shipped default map and its loader exist.
-    shipped = any(_maps.SHIPPED_MAPS_DIR.glob(f"{DEFAULT_MAP}.*"))
-    return DEFAULT_MAP if hasattr(_maps, "load_map") and shipped else "builtin_20x20"
-
-
 @dataclass(frozen=True)
 class EnvConfig:
     """Everything configurable in IndoorAGV-v0; each field is a keyword of ``gym.make``.
@@ -114,7 +108,7 @@ class EnvConfig:
     Attributes:
         map: a shipped map name or a map file path (``load_map``), an :class:`OccupancyGrid`,
             or a generator family name ("caves", "rectangles", "rooms", "maze") to draw a new
-            map every episode. None: the default map.
+            map every episode. None: ``DEFAULT_MAP`` ("aco_classic_20x20").
         map_size: cells (int, or (rows, cols)) of generated maps (None: the family's default).
         map_resolution: metres per cell of generated maps.
         start: (x, y) or (x, y, theta) in metres / radians, or None (map metadata, else
@@ -290,47 +284,17 @@ def _check_point(p: Any, name: str, allow_theta: bool) -> tuple[float, ...] | No
 
 
 # --------------------------------------------------------------------- maps
-def builtin_map() -> OccupancyGrid:
-    """A 20 x 20 map of 1 m cells with walls and blocks (the default until shipped maps exist).
-
-    Start (1.5, 0.5), goal (18.5, 18.5), as the article's 20 x 20 experiments.
-    """
-    c = np.zeros((20, 20), dtype=bool)
-    c[3:8, 3:6] = True
-    c[12:15, 2:9] = True
-    c[5:6, 9:17] = True
-    c[9:18, 12:14] = True
-    c[15:20, 16:17] = True
-    c[0:3, 10:11] = True
-    c[8:11, 6:10] = True
-    meta = MapMeta(
-        name="builtin_20x20",
-        source="iacodwa_gym.env.builtin_map (project-made test map)",
-        licence="MIT",
-        start=(1.5, 0.5),
-        goal=(18.5, 18.5),
-    )
-    return OccupancyGrid(c, 1.0, (0.0, 0.0), meta)
-
-
 def resolve_map(spec: Any) -> OccupancyGrid:
-    """A fixed map from a name, a path or an OccupancyGrid (not a generator family)."""
+    """A fixed map from a shipped name, a file path or an OccupancyGrid (not a family)."""
     if isinstance(spec, OccupancyGrid):
         return spec
-    name = str(spec)
-    if name == "builtin_20x20":
-        return builtin_map()
-    load_map = getattr(_maps, "load_map", None)
-    if load_map is None:
-        raise ConfigError(
-            f"{ENV_ID}: map {name!r}: no map loader available yet (iacodwa_gym.maps.load_map);"
-            " valid now: builtin_20x20, an OccupancyGrid, or a generator family"
-            f" ({', '.join(GENERATOR_FAMILIES)})"
-        )
     try:
-        return load_map(spec)
+        return _maps.load_map(spec)
     except (MapError, OSError, KeyError) as err:
-        raise ConfigError(f"{ENV_ID}: map {name!r}: {err}") from None
+        raise ConfigError(
+            f"{ENV_ID}: map {str(spec)!r}: {err} (or use a generator family:"
+            f" {', '.join(GENERATOR_FAMILIES)})"
+        ) from None
 
 
 def _generate_map(
@@ -775,7 +739,7 @@ class IndoorAGVEnv(gym.Env):
         )
         self._fixed_map = None
         if self._family is None:
-            self._fixed_map = resolve_map(_default_map() if cfg.map is None else cfg.map)
+            self._fixed_map = resolve_map(DEFAULT_MAP if cfg.map is None else cfg.map)
         n = self.sensor.n_beams
         self._n = n
         self._angles = np.ascontiguousarray(self.sensor.angles)
@@ -814,6 +778,8 @@ class IndoorAGVEnv(gym.Env):
         self._overlay_nodes: np.ndarray | None = None
         self._renderer: _Renderer | None = None
         self._last_ranges = np.zeros(n)
+        self._last_points = np.zeros((n, 2))
+        self._last_hit = np.zeros(n, dtype=bool)
         self.max_steps = 0
         self.steps = 0
 
@@ -902,6 +868,8 @@ class IndoorAGVEnv(gym.Env):
             "pose": pose,
             "velocity": (0.0, 0.0),
             "ranges": self._last_ranges,
+            "scan_points": self._last_points,
+            "scan_hit": self._last_hit,
         }
         if self.render_mode == "human":
             self.render()
@@ -1120,6 +1088,8 @@ class IndoorAGVEnv(gym.Env):
             "distance_to_goal": dist,
             "geodesic_to_goal": g,
             "ranges": self._last_ranges,
+            "scan_points": self._last_points,
+            "scan_hit": self._last_hit,
         }
         if terminated or truncated:
             reason = "goal" if reached else ("collision" if collided else "timeout")
@@ -1154,6 +1124,11 @@ class IndoorAGVEnv(gym.Env):
         if sensor.noisy:
             sensor.corrupt(ranges, self.np_random)
         self._last_ranges = ranges
+        points = np.empty((n, 2))
+        hit = np.empty(n, dtype=np.bool_)
+        endpoints_into(x, y, theta, self._angles, ranges, sensor.max_range, points, hit)
+        self._last_points = points
+        self._last_hit = hit
         dx = self._gx - x
         dy = self._gy - y
         bearing = math.atan2(dy, dx) - theta

@@ -361,3 +361,24 @@ def cast_rays(
                     rng = t * resolution
                     break
         out[k] = rng if rng < max_range else max_range
+
+
+@njit(cache=True)
+def endpoints_into(
+    x: float,
+    y: float,
+    theta: float,
+    rel_angles: np.ndarray,
+    ranges: np.ndarray,
+    max_range: float,
+    points: np.ndarray,
+    hit: np.ndarray,
+) -> None:
+    """Write each beam's end point (world frame) into ``points[k]`` (shape (n, 2)) and
+    whether it hit something (range < max_range) into ``hit[k]``."""
+    for k in range(ranges.shape[0]):
+        r = ranges[k]
+        a = theta + rel_angles[k]
+        points[k, 0] = x + r * math.cos(a)
+        points[k, 1] = y + r * math.sin(a)
+        hit[k] = r < max_range

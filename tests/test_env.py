@@ -190,6 +190,26 @@ def test_sb3_subproc_vec_env():
         venv.close()
 
 
+def test_step_info_ranges_and_scan_points_match_the_observation():
+    env = IndoorAGVEnv(map=wall_map(), start=(7.5, 2.5, 0.3), goal=(1.5, 2.5), n_beams=90)
+    obs, info = env.reset(seed=0)
+    for _ in range(3):
+        ranges, points, hit = info["ranges"], info["scan_points"], info["scan_hit"]
+        np.testing.assert_allclose(obs[:90], ranges / env.sensor.max_range, rtol=1e-6)
+        assert points.shape == (90, 2) and hit.dtype == bool
+        np.testing.assert_array_equal(hit, ranges < env.sensor.max_range)
+        assert 10 < hit.sum() < 90
+        x, y, th = info["pose"]
+        a = th + env.sensor.angles
+        np.testing.assert_allclose(
+            points, np.stack([x + ranges * np.cos(a), y + ranges * np.sin(a)], 1)
+        )
+        # Every hit point is on an obstacle's boundary: blocked just beyond it.
+        beyond = points[hit] + 1e-6 * np.stack([np.cos(a[hit]), np.sin(a[hit])], 1)
+        assert env.grid.is_blocked(beyond).all()
+        obs, _, _, _, info = env.step(np.array([0.0, 1.0], np.float32))
+
+
 # --------------------------------------------------------------------- physics
 @pytest.mark.parametrize("robot", [QBOT2E, PAPER])
 def test_driving_into_a_wall_stops_at_the_wall(robot):
