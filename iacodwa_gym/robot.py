@@ -20,6 +20,11 @@ import pymunk
 
 GRAVITY = 9.81  # m/s^2, for the traction limit of the drive joints
 
+_get_angle = pymunk.Body.angle.fget
+_set_angle = pymunk.Body.angle.fset
+_set_velocity = pymunk.Body.velocity.fset
+_set_angular_velocity = pymunk.Body.angular_velocity.fset
+
 
 class RobotConfigError(ValueError):
     """A robot preset or a robot override is invalid; the message names the field."""
@@ -343,12 +348,13 @@ class DiffDriveBody:
 
     def drive(self, v: float, omega: float) -> None:
         """Set the control body for the next sub-step: speed ``v`` along the heading, ``omega``."""
-        body = self.body
-        theta = body.angle
         control = self.control
-        control.angle = theta
-        control.velocity = (v * math.cos(theta), v * math.sin(theta))
-        control.angular_velocity = omega
+        theta = _get_angle(self.body)
+        # The property setters, called directly (pymunk's attribute wrapper costs more
+        # than the physics step itself on this hot path).
+        _set_angle(control, theta)
+        _set_velocity(control, (v * math.cos(theta), v * math.sin(theta)))
+        _set_angular_velocity(control, omega)
 
     @property
     def pose(self) -> tuple[float, float, float]:

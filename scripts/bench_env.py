@@ -3,7 +3,10 @@
 ``python scripts/bench_env.py [--quick]`` prints JSON; ``scripts/benchmark.py`` calls
 :func:`run`. Figures are medians over several runs in one process; each run plays
 ``steps`` random actions (drawn beforehand from a seeded generator), resetting whenever an
-episode ends, so reset and the final-step metrics are included.
+episode ends, so reset and the final-step metrics are included ("unwrapped": the env class,
+"gym_make": through gym.make's checker wrappers). Random actions hit a wall every ~100
+steps; "no_resets" drives on through contacts (``on_collision="continue"``) for the cost of
+a step alone. The targets apply to the default configuration ("unwrapped").
 """
 
 from __future__ import annotations
@@ -81,9 +84,11 @@ def run(quick: bool = False) -> dict[str, Any]:
     }
     for n_beams, target in TARGETS.items():
         kwargs = {"map": grid, "n_beams": n_beams, "start": start, "goal": goal}
+        steady = {**kwargs, "on_collision": "continue", "max_steps": 10**9}
         for label, make in (
             ("unwrapped", lambda kw=kwargs: IndoorAGVEnv(**kw)),
             ("gym_make", lambda kw=kwargs: gym.make("IndoorAGV-v0", **kw)),
+            ("no_resets", lambda kw=steady: IndoorAGVEnv(**kw)),
         ):
             env = make()
             steps_per_second(env, 200, 0)  # warm-up (numba, caches)
