@@ -36,7 +36,7 @@ ON_COLLISION = ("terminate", "continue")
 RENDER_MODES = ("human", "rgb_array")
 GEODESIC_SPACING = 0.1  # metres: target lattice spacing of the geodesic distance field
 GEODESIC_MAX_SAMPLES = 1_000_000
-START_MARGIN = 0.01  # metres of clearance beyond the radius required at a start
+START_MARGIN = 0.01  # metres of clearance beyond the radius at a drawn start or goal
 MAX_SUBSTEP_TRAVEL = 0.1  # a physics sub-step moves the robot at most this fraction of its radius
 
 
@@ -692,7 +692,10 @@ class IndoorAGVEnv(gym.Env):
     ``np_random``: a goal at the centre of a free cell with room for the robot, and a start
     cell connected to it in the robot's configuration space, at least
     ``min_start_goal_distance`` away. A start without a heading gets one drawn uniformly.
-    The velocity starts at zero.
+    The velocity starts at zero. Reset's info carries what a planner needs: ``grid`` (the
+    OccupancyGrid), ``resolution``, ``origin``, ``start``, ``goal``, ``robot`` (the preset),
+    ``sensor``, ``dt``, ``pose``, ``velocity``; every step's info has ``pose``, ``velocity``,
+    ``reward_terms``, ``collision``, ``ranges``, ``scan_points`` and ``scan_hit``.
 
     ## Episode End
 
@@ -840,7 +843,6 @@ class IndoorAGVEnv(gym.Env):
         self._v = 0.0
         self._omega = 0.0
         self._g = geo.at(self.start[0], self.start[1])
-        self._g_start = self._g
         r = self.robot
         budget = cfg.time_budget_factor * (
             self._g / r.v_max + math.pi / r.omega_max + r.v_max / r.lin_acc
@@ -848,8 +850,7 @@ class IndoorAGVEnv(gym.Env):
         self.max_steps = cfg.max_steps or max(1, math.ceil(budget / self.dt - 1e-9))
         self.steps = 0
         self._collisions = 0
-        self._done = False
-        self._traj = [(self.start[0], self.start[1], _wrap(theta))]
+        self._traj = [(float(self.start[0]), float(self.start[1]), _wrap(float(theta)))]
         self._overlay_path = None
         self._overlay_nodes = None
         pose = self._traj[0]
@@ -1093,7 +1094,6 @@ class IndoorAGVEnv(gym.Env):
         }
         if terminated or truncated:
             reason = "goal" if reached else ("collision" if collided else "timeout")
-            self._done = True
             info["reason"] = reason
             info["is_success"] = reached
             info["metrics"] = trajectory_metrics(

@@ -164,7 +164,8 @@ def test_make_vec_sync_and_async():
         try:
             obs, info = envs.reset(seed=[1, 2])
             assert obs.shape == (2, envs.single_observation_space.shape[0])
-            assert not np.array_equal(obs[0], obs[1]) or info["pose"] is not None
+            assert not np.array_equal(obs[0], obs[1])  # two seeds, two headings
+            assert info["pose"].shape == (2,) and len(info["pose"][0]) == 3
             for _ in range(30):
                 obs, rew, term, trunc, info = envs.step(envs.action_space.sample())
             assert obs.dtype == np.float32 and rew.shape == (2,)
