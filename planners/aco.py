@@ -533,9 +533,31 @@ def _colony(
             for k in range(8):
                 eta_k[k] = step_len[k] ** (-beta)
         _walk_colony(
-            nbr, step_len, tau, alpha, tau_a, eta_k, log_base, beta, eta_jc, it + 1, tau_a_mark,
-            eta_mark, turn_cls, start, goal, q0_s[it], seeds[it], backtrack, max_steps, stamp,
-            it * n_ants, paths, moves, counts, lengths,
+            nbr,
+            step_len,
+            tau,
+            alpha,
+            tau_a,
+            eta_k,
+            log_base,
+            beta,
+            eta_jc,
+            it + 1,
+            tau_a_mark,
+            eta_mark,
+            turn_cls,
+            start,
+            goal,
+            q0_s[it],
+            seeds[it],
+            backtrack,
+            max_steps,
+            stamp,
+            it * n_ants,
+            paths,
+            moves,
+            counts,
+            lengths,
         )
         _update_pheromone(
             tau, paths, moves, counts, lengths, rho, Q, graded, R, elite, tau_min, tau_max
@@ -603,9 +625,7 @@ class AntColonyPlanner:
         s, t = sr * w + sc, gr * w + gc
         if s == t:
             path = cells_to_polyline(grid, np.array([[sr, sc]]), s_pt, g_pt)
-            return found_result(
-                path, t0, cc, grid_path=np.array([[sr, sc]]), key_nodes=path.copy()
-            )
+            return found_result(path, t0, cc, grid_path=np.array([[sr, sc]]), key_nodes=path.copy())
         best_cells, history, it_best, candidates = self._run_colony(grid, s, t, gr, gc)
         if best_cells is None:
             return failed_result(

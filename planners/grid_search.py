@@ -69,9 +69,8 @@ def check_number(
     v = float(value)
     if not math.isfinite(v):
         raise ValueError(f"{owner}: {name} must be finite, got {value!r}")
-    bad = (
-        (low is not None and (v < low or (low_open and v == low)))
-        or (high is not None and (v > high or (high_open and v == high)))
+    bad = (low is not None and (v < low or (low_open and v == low))) or (
+        high is not None and (v > high or (high_open and v == high))
     )
     if bad:
         lo = "-inf" if low is None else f"{low:g}"
@@ -186,9 +185,7 @@ def _segment_free(
 @njit(cache=True)
 def _polyline_free(cells: np.ndarray, uw: np.ndarray, corner_cutting: bool) -> bool:
     for i in range(uw.shape[0] - 1):
-        if not _segment_free(
-            cells, uw[i, 0], uw[i, 1], uw[i + 1, 0], uw[i + 1, 1], corner_cutting
-        ):
+        if not _segment_free(cells, uw[i, 0], uw[i, 1], uw[i + 1, 0], uw[i + 1, 1], corner_cutting):
             return False
     return True
 
@@ -331,8 +328,10 @@ def _search(
                 continue
             vr = v // width
             vc = v % width
-            if any_angle and p != u and _segment_free(
-                cells, pc + 0.5, pr + 0.5, vc + 0.5, vr + 0.5, corner_cutting
+            if (
+                any_angle
+                and p != u
+                and _segment_free(cells, pc + 0.5, pr + 0.5, vc + 0.5, vr + 0.5, corner_cutting)
             ):
                 ng = g[p] + math.sqrt((vr - pr) ** 2 + (vc - pc) ** 2)
                 np_ = p

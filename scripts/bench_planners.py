@@ -50,8 +50,9 @@ def collision_free(grid: OccupancyGrid, path: np.ndarray, corner_cutting: bool) 
         return False
     if not all(grid.line_of_sight(p, q) for p, q in zip(path[:-1], path[1:], strict=True)):
         return False
-    dense = np.concatenate([np.linspace(p, q, 64) for p, q in zip(path[:-1], path[1:],
-                                                                  strict=True)])
+    dense = np.concatenate(
+        [np.linspace(p, q, 64) for p, q in zip(path[:-1], path[1:], strict=True)]
+    )
     off_lines = dense[~np.isclose(np.mod(dense, grid.resolution), 0.0, atol=1e-9).any(axis=1)]
     return not grid.is_blocked(off_lines).any()
 
@@ -68,14 +69,22 @@ def _reduction(base: float, new: float) -> float:
 def bench_map(name: str, seeds: int, corner_cutting: bool) -> dict[str, Any]:
     grid = load_map(name)
     start, goal = grid.meta.start, grid.meta.goal
-    out: dict[str, Any] = {"map": name, "start": start, "goal": goal,
-                           "corner_cutting": corner_cutting, "seeds": seeds, "reference": {}}
+    out: dict[str, Any] = {
+        "map": name,
+        "start": start,
+        "goal": goal,
+        "corner_cutting": corner_cutting,
+        "seeds": seeds,
+        "reference": {},
+    }
     for ref in REFERENCES:
         r = make_planner(ref, corner_cutting=corner_cutting).plan(grid, start, goal)
         t0 = time.perf_counter()
         r = make_planner(ref, corner_cutting=corner_cutting).plan(grid, start, goal)
         out["reference"][ref] = {
-            "length": r.length, "turns": r.turns, "time_s": time.perf_counter() - t0,
+            "length": r.length,
+            "turns": r.turns,
+            "time_s": time.perf_counter() - t0,
             "collision_free": collision_free(grid, r.path, corner_cutting),
         }
     exact = out["reference"]["visibility"]["length"]
@@ -83,8 +92,10 @@ def bench_map(name: str, seeds: int, corner_cutting: bool) -> dict[str, Any]:
     colonies: dict[str, Any] = {}
     for planner in COLONIES:
         make_planner(planner, seed=0, corner_cutting=corner_cutting).plan(grid, start, goal)
-        runs = [make_planner(planner, seed=s, corner_cutting=corner_cutting).plan(
-            grid, start, goal) for s in range(seeds)]
+        runs = [
+            make_planner(planner, seed=s, corner_cutting=corner_cutting).plan(grid, start, goal)
+            for s in range(seeds)
+        ]
         found = [r for r in runs if r.found]
         lengths = [r.length for r in found]
         colonies[planner] = {
@@ -93,14 +104,16 @@ def bench_map(name: str, seeds: int, corner_cutting: bool) -> dict[str, Any]:
             "grid_length": _stats([r.history[-1] for r in found]),
             "turns": _stats([r.turns for r in found]),
             "iterations_to_best": _stats([r.iterations_to_best for r in found]),
-            "time_s": {**_stats([r.time_s for r in found]),
-                       "median": float(np.median([r.time_s for r in found]))},
-            "length_over_exact": {"best": min(lengths) / exact - 1,
-                                  "mean": float(np.mean(lengths)) / exact - 1},
-            "runs_with_no_more_turns_than_theta": int(sum(r.turns <= theta_turns
-                                                          for r in found)),
-            "all_collision_free": all(collision_free(grid, r.path, corner_cutting)
-                                      for r in found),
+            "time_s": {
+                **_stats([r.time_s for r in found]),
+                "median": float(np.median([r.time_s for r in found])),
+            },
+            "length_over_exact": {
+                "best": min(lengths) / exact - 1,
+                "mean": float(np.mean(lengths)) / exact - 1,
+            },
+            "runs_with_no_more_turns_than_theta": int(sum(r.turns <= theta_turns for r in found)),
+            "all_collision_free": all(collision_free(grid, r.path, corner_cutting) for r in found),
         }
     out["planners"] = colonies
     aco = colonies["aco"]
@@ -111,8 +124,9 @@ def bench_map(name: str, seeds: int, corner_cutting: bool) -> dict[str, Any]:
             stat: {
                 "length_reduction": _reduction(aco["length"][stat], c["length"][stat]),
                 "turns_reduction": _reduction(aco["turns"][stat], c["turns"][stat]),
-                "iterations_reduction": _reduction(aco["iterations_to_best"][stat],
-                                                   c["iterations_to_best"][stat]),
+                "iterations_reduction": _reduction(
+                    aco["iterations_to_best"][stat], c["iterations_to_best"][stat]
+                ),
             }
             for stat in ("best", "mean")
         }
@@ -133,7 +147,8 @@ def bench_map(name: str, seeds: int, corner_cutting: bool) -> dict[str, Any]:
         }
     limit = 0.05 if grid.shape == (20, 20) else 0.3
     targets["iaco_median_time_s_le"] = {
-        "limit_s": limit, "median_s": colonies["iaco"]["time_s"]["median"],
+        "limit_s": limit,
+        "median_s": colonies["iaco"]["time_s"]["median"],
         "met": colonies["iaco"]["time_s"]["median"] <= limit,
     }
     out["targets"] = targets
@@ -187,7 +202,7 @@ def run(quick: bool = False) -> dict[str, Any]:
         "movingai": bench_movingai(5 if quick else 100),
         "wall_time_s": time.perf_counter() - t0,
         "note": "lengths in metres; 'best'/'worst' are the min/max over seeded runs;"
-                " reductions are (aco - iaco) / aco",
+        " reductions are (aco - iaco) / aco",
     }
 
 

@@ -73,23 +73,48 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="plan.py", description=__doc__.splitlines()[0], allow_abbrev=False
     )
-    p.add_argument("--planner", required=True, choices=planner_names(), metavar="NAME",
-                   help=f"one of: {', '.join(planner_names())}")
-    p.add_argument("--map", help="map file or shipped map name (default with --scen: the"
-                   " scenario's map beside the .scen file)")
+    p.add_argument(
+        "--planner",
+        required=True,
+        choices=planner_names(),
+        metavar="NAME",
+        help=f"one of: {', '.join(planner_names())}",
+    )
+    p.add_argument(
+        "--map",
+        help="map file or shipped map name (default with --scen: the"
+        " scenario's map beside the .scen file)",
+    )
     p.add_argument("--start", type=_point, help="X,Y in metres (default: the map's)")
     p.add_argument("--goal", type=_point, help="X,Y in metres (default: the map's)")
     p.add_argument("--runs", type=_positive, default=1, help="seeded runs (seeds S, S+1, ...)")
     p.add_argument("--seed", type=_nonneg, default=0, help="first seed")
-    p.add_argument("--corner-cutting", action="store_true",
-                   help="allow diagonal moves past blocked corners (default: not allowed)")
-    p.add_argument("--param", type=_param, action="append", default=[], metavar="KEY=VALUE",
-                   help="planner parameter, e.g. --param R=0.5 (repeatable)")
+    p.add_argument(
+        "--corner-cutting",
+        action="store_true",
+        help="allow diagonal moves past blocked corners (default: not allowed)",
+    )
+    p.add_argument(
+        "--param",
+        type=_param,
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="planner parameter, e.g. --param R=0.5 (repeatable)",
+    )
     p.add_argument("--json", type=Path, metavar="FILE", help="write the full report as JSON")
-    p.add_argument("--plot", type=Path, metavar="FILE.png",
-                   help="draw the map, paths and key nodes, and the convergence curves")
-    p.add_argument("--scen", type=Path, metavar="FILE.scen",
-                   help="run a Moving AI scenario file instead of one query")
+    p.add_argument(
+        "--plot",
+        type=Path,
+        metavar="FILE.png",
+        help="draw the map, paths and key nodes, and the convergence curves",
+    )
+    p.add_argument(
+        "--scen",
+        type=Path,
+        metavar="FILE.scen",
+        help="run a Moving AI scenario file instead of one query",
+    )
     p.add_argument("--limit", type=_positive, metavar="K", help="first K scenario lines only")
     return p
 
@@ -151,17 +176,23 @@ def _main_scen(args: argparse.Namespace, params: dict[str, Any]) -> int:
     report = run_scenarios(args.planner, grid, scenarios, args.seed, **params)
     report["map"] = map_spec
     report["scen"] = str(args.scen)
-    print(f"{args.planner} on {map_spec} ({len(scenarios)} lines of {args.scen.name}),"
-          f" corner cutting {'on' if params['corner_cutting'] else 'off'}")
+    print(
+        f"{args.planner} on {map_spec} ({len(scenarios)} lines of {args.scen.name}),"
+        f" corner cutting {'on' if params['corner_cutting'] else 'off'}"
+    )
     print(f"{'line':>5} {'start':>11} {'goal':>11} {'optimal':>11} {'found':>11} {'ratio':>9}")
     for r in report["lines"]:
         found = "-" if r["length"] is None else f"{r['length']:.4f}"
         ratio = "-" if r["ratio"] is None else f"{r['ratio']:.6f}"
-        print(f"{r['line']:>5} {str(tuple(r['start'])):>11} {str(tuple(r['goal'])):>11}"
-              f" {r['optimal']:>11.4f} {found:>11} {ratio:>9}")
+        print(
+            f"{r['line']:>5} {str(tuple(r['start'])):>11} {str(tuple(r['goal'])):>11}"
+            f" {r['optimal']:>11.4f} {found:>11} {ratio:>9}"
+        )
     s = report["summary"]
-    print(f"found {s['found']}/{s['lines']}; ratio mean {s['ratio_mean']}, min {s['ratio_min']},"
-          f" max {s['ratio_max']}; {s['optimal_within_1e-6']} lines optimal within 1e-6")
+    print(
+        f"found {s['found']}/{s['lines']}; ratio mean {s['ratio_mean']}, min {s['ratio_min']},"
+        f" max {s['ratio_max']}; {s['optimal_within_1e-6']} lines optimal within 1e-6"
+    )
     if args.json:
         args.json.write_text(json.dumps(report, indent=1) + "\n")
     if args.plot:
@@ -178,8 +209,15 @@ def plot_report(grid: Any, report: dict[str, Any], out: Path) -> None:
 
     fig, (ax, axc) = plt.subplots(1, 2, figsize=(12, 5.5))
     xmin, ymin, xmax, ymax = grid.bounds
-    ax.imshow(grid.cells, cmap="Greys", origin="upper", extent=(xmin, xmax, ymin, ymax),
-              vmin=0, vmax=1.4, interpolation="nearest")
+    ax.imshow(
+        grid.cells,
+        cmap="Greys",
+        origin="upper",
+        extent=(xmin, xmax, ymin, ymax),
+        vmin=0,
+        vmax=1.4,
+        interpolation="nearest",
+    )
     found = [r for r in report["runs"] if r["status"] == "found"]
     best = min(found, key=lambda r: r["length"]) if found else None
     for r in found:
@@ -188,8 +226,13 @@ def plot_report(grid: Any, report: dict[str, Any], out: Path) -> None:
             ax.plot(p[:, 0], p[:, 1], color="tab:blue", alpha=0.25, lw=1)
     if best is not None:
         p = np.asarray(best["path"])
-        ax.plot(p[:, 0], p[:, 1], color="tab:red", lw=2,
-                label=f"best: {best['length']:.3f} m, {best['turns']} turns (seed {best['seed']})")
+        ax.plot(
+            p[:, 0],
+            p[:, 1],
+            color="tab:red",
+            lw=2,
+            label=f"best: {best['length']:.3f} m, {best['turns']} turns (seed {best['seed']})",
+        )
         k = np.asarray(best["key_nodes"])
         if len(k):
             ax.plot(k[:, 0], k[:, 1], "*", color="gold", mec="k", ms=10, label="key nodes")
@@ -208,8 +251,9 @@ def plot_report(grid: Any, report: dict[str, Any], out: Path) -> None:
     axc.set_xlabel("iteration")
     axc.set_ylabel("length / m")
     if not curves:
-        axc.text(0.5, 0.5, "not an iterative planner", ha="center", va="center",
-                 transform=axc.transAxes)
+        axc.text(
+            0.5, 0.5, "not an iterative planner", ha="center", va="center", transform=axc.transAxes
+        )
     fig.tight_layout()
     fig.savefig(out, dpi=110)
     plt.close(fig)

@@ -140,8 +140,7 @@ def test_classic_update_eqs2_4():
     tau = np.ones((4, 8))
     paths, moves, counts = _line_paths(4, [[0, 1, 2], [0, 1]])
     lengths = np.array([2.0, 1.0])
-    _update_pheromone(tau, paths, moves, counts, lengths, 0.3, 1.0, False, 0.95, False,
-                      1e-9, 1e9)
+    _update_pheromone(tau, paths, moves, counts, lengths, 0.3, 1.0, False, 0.95, False, 1e-9, 1e9)
     assert tau[0, 3] == pytest.approx(0.7 + 1 / 2 + 1 / 1)  # both ants used 0 -> 1
     assert tau[1, 3] == pytest.approx(0.7 + 1 / 2)
     assert tau[2, 3] == pytest.approx(0.7)
@@ -152,8 +151,7 @@ def test_reward_penalty_eqs15_17_and_bounds():
     tau = np.full((4, 8), 0.01)
     paths, moves, counts = _line_paths(4, [[0, 1], [0, 1, 2, 3]])
     lengths = np.array([1.0, 3.0])
-    _update_pheromone(tau, paths, moves, counts, lengths, 0.3, 1.0, True, 0.95, True,
-                      1e-3, 0.5)
+    _update_pheromone(tau, paths, moves, counts, lengths, 0.3, 1.0, True, 0.95, True, 1e-3, 0.5)
     lb, lw, la = 1.0, 3.0, 2.0
     first = 1 / lb + 1 / la - 1 / lw
     # Best path: evaporation + its graded deposit + rho Q / L_b - (worst shares this move).
@@ -163,8 +161,7 @@ def test_reward_penalty_eqs15_17_and_bounds():
     assert 0.007 - 1 / lw < 0
     assert tau[2, 3] == pytest.approx(1e-3)  # clipped at tau_min
     tau2 = np.full((4, 8), 100.0)
-    _update_pheromone(tau2, paths, moves, counts, lengths, 0.3, 1.0, True, 0.95, True,
-                      1e-3, 0.5)
+    _update_pheromone(tau2, paths, moves, counts, lengths, 0.3, 1.0, True, 0.95, True, 1e-3, 0.5)
     assert tau2.max() == pytest.approx(0.5)  # clipped at tau_max
 
 
@@ -223,8 +220,8 @@ def test_colony_paths_are_valid(name):
     # Key nodes are a subsequence of the grid path's points and never longer.
     k = res.key_nodes
     assert np.allclose(k[0], s) and np.allclose(k[-1], g)
-    assert res.length <= grid_len + 1e-9 if name == "iaco" else res.length == pytest.approx(
-        grid_len
+    assert (
+        res.length <= grid_len + 1e-9 if name == "iaco" else res.length == pytest.approx(grid_len)
     )
 
 
@@ -237,8 +234,9 @@ def test_determinism_under_seed():
         assert np.array_equal(a.grid_path, b.grid_path)
         assert np.array_equal(a.history, b.history)
         assert a.iterations_to_best == b.iterations_to_best
-    runs = {make_planner("aco", seed=s_, **FAST).plan(grid, s, g).history.tobytes()
-            for s_ in range(6)}
+    runs = {
+        make_planner("aco", seed=s_, **FAST).plan(grid, s, g).history.tobytes() for s_ in range(6)
+    }
     assert len(runs) > 1  # the seed matters
 
 

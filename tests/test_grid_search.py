@@ -309,8 +309,20 @@ def test_key_nodes_follow_the_paper_procedure():
     cells = np.zeros((5, 5), bool)
     cells[1:, 1] = True  # wall below the top row at column 1
     grid = OccupancyGrid(cells)
-    path = np.array([[0.5, 0.5], [0.5, 1.5], [0.5, 2.5], [0.5, 3.5], [0.5, 4.5], [1.5, 4.5],
-                     [2.5, 4.5], [2.5, 3.5], [2.5, 2.5], [2.5, 1.5]])
+    path = np.array(
+        [
+            [0.5, 0.5],
+            [0.5, 1.5],
+            [0.5, 2.5],
+            [0.5, 3.5],
+            [0.5, 4.5],
+            [1.5, 4.5],
+            [2.5, 4.5],
+            [2.5, 3.5],
+            [2.5, 2.5],
+            [2.5, 1.5],
+        ]
+    )
     keys = key_nodes(grid, path)
     # Sight from the start first breaks at (1.5, 4.5), so (0.5, 4.5) is a key node; from
     # there it breaks at (2.5, 3.5), so (2.5, 4.5) is the next one.
@@ -322,8 +334,17 @@ def test_key_nodes_follow_the_paper_procedure():
 # --------------------------------------------------------------------- registry
 def test_registry_names_params_and_errors():
     names = planner_names()
-    for n in ("astar", "astar-key", "theta", "visibility", "aco", "iaco-exp1", "iaco-exp2",
-              "iaco-exp3", "iaco"):
+    for n in (
+        "astar",
+        "astar-key",
+        "theta",
+        "visibility",
+        "aco",
+        "iaco-exp1",
+        "iaco-exp2",
+        "iaco-exp3",
+        "iaco",
+    ):
         assert n in names
     assert planner_params("iaco")["R"] == 0.95
     assert make_planner("iaco", R=0.5).config.R == 0.5

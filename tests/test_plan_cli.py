@@ -39,11 +39,30 @@ def map_file(tmp_path: Path) -> Path:
 def test_runs_table_json_and_plot(map_file, tmp_path, capsys):
     out_json = tmp_path / "r.json"
     out_png = tmp_path / "r.png"
-    rc = plan.main([
-        "--planner", "iaco", "--map", str(map_file), "--start", "0.5,0.5", "--goal", "9.5,7.5",
-        "--runs", "3", "--seed", "4", "--json", str(out_json), "--plot", str(out_png),
-        "--param", "iterations=10", "--param", "ants=8",
-    ])
+    rc = plan.main(
+        [
+            "--planner",
+            "iaco",
+            "--map",
+            str(map_file),
+            "--start",
+            "0.5,0.5",
+            "--goal",
+            "9.5,7.5",
+            "--runs",
+            "3",
+            "--seed",
+            "4",
+            "--json",
+            str(out_json),
+            "--plot",
+            str(out_png),
+            "--param",
+            "iterations=10",
+            "--param",
+            "ants=8",
+        ]
+    )
     assert rc == 0
     text = capsys.readouterr().out
     assert "path length/m" in text and "number of turns" in text and "iterations to best" in text
@@ -54,8 +73,16 @@ def test_runs_table_json_and_plot(map_file, tmp_path, capsys):
     assert report["params"]["iterations"] == 10 and report["params"]["corner_cutting"] is False
     assert [r["seed"] for r in report["runs"]] == [4, 5, 6]
     for r in report["runs"]:
-        assert set(r) >= {"seed", "status", "length", "turns", "iterations_to_best", "time_s",
-                          "path", "history"}
+        assert set(r) >= {
+            "seed",
+            "status",
+            "length",
+            "turns",
+            "iterations_to_best",
+            "time_s",
+            "path",
+            "history",
+        }
         assert r["status"] == "found" and len(r["history"]) == 10
         assert r["path"][0] == [0.5, 0.5] and r["path"][-1] == [9.5, 7.5]
     lengths = [r["length"] for r in report["runs"]]
@@ -67,9 +94,23 @@ def test_runs_table_json_and_plot(map_file, tmp_path, capsys):
 
 def test_corner_cutting_flag_and_deterministic_planner(map_file, tmp_path, capsys):
     out_json = tmp_path / "a.json"
-    rc = plan.main(["--planner", "astar", "--map", str(map_file), "--start", "0.5,0.5",
-                    "--goal", "9.5,7.5", "--corner-cutting", "--runs", "2",
-                    "--json", str(out_json)])
+    rc = plan.main(
+        [
+            "--planner",
+            "astar",
+            "--map",
+            str(map_file),
+            "--start",
+            "0.5,0.5",
+            "--goal",
+            "9.5,7.5",
+            "--corner-cutting",
+            "--runs",
+            "2",
+            "--json",
+            str(out_json),
+        ]
+    )
     assert rc == 0
     assert "corner cutting on" in capsys.readouterr().out
     report = json.loads(out_json.read_text())
@@ -82,19 +123,53 @@ def test_corner_cutting_flag_and_deterministic_planner(map_file, tmp_path, capsy
     "argv,msg",
     [
         (["--planner", "nope", "--map", "x.txt"], "invalid choice"),
-        (["--planner", "astar", "--map", "/does/not/exist.txt", "--start", "1,1",
-          "--goal", "2,2"], "no such map"),
-        (["--planner", "astar", "--map", "MAP", "--start", "1;1", "--goal", "2,2"],
-         "X,Y"),
-        (["--planner", "astar", "--map", "MAP", "--start", "1,1,1", "--goal", "2,2"],
-         "X,Y"),
+        (
+            [
+                "--planner",
+                "astar",
+                "--map",
+                "/does/not/exist.txt",
+                "--start",
+                "1,1",
+                "--goal",
+                "2,2",
+            ],
+            "no such map",
+        ),
+        (["--planner", "astar", "--map", "MAP", "--start", "1;1", "--goal", "2,2"], "X,Y"),
+        (["--planner", "astar", "--map", "MAP", "--start", "1,1,1", "--goal", "2,2"], "X,Y"),
         (["--planner", "astar", "--map", "MAP"], "start/goal"),
-        (["--planner", "aco", "--map", "MAP", "--start", "0.5,0.5", "--goal", "9.5,7.5",
-          "--param", "betta=2"], "unknown parameter"),
-        (["--planner", "aco", "--map", "MAP", "--start", "0.5,0.5", "--goal", "9.5,7.5",
-          "--runs", "0"], "positive integer"),
-        (["--planner", "astar", "--map", "MAP", "--start", "4.5,4.5", "--goal", "9.5,7.5"],
-         None),
+        (
+            [
+                "--planner",
+                "aco",
+                "--map",
+                "MAP",
+                "--start",
+                "0.5,0.5",
+                "--goal",
+                "9.5,7.5",
+                "--param",
+                "betta=2",
+            ],
+            "unknown parameter",
+        ),
+        (
+            [
+                "--planner",
+                "aco",
+                "--map",
+                "MAP",
+                "--start",
+                "0.5,0.5",
+                "--goal",
+                "9.5,7.5",
+                "--runs",
+                "0",
+            ],
+            "positive integer",
+        ),
+        (["--planner", "astar", "--map", "MAP", "--start", "4.5,4.5", "--goal", "9.5,7.5"], None),
     ],
 )
 def test_bad_input_exits_nonzero(map_file, argv, msg, capsys):
@@ -114,16 +189,36 @@ def test_bad_input_exits_nonzero(map_file, argv, msg, capsys):
 @pytest.mark.skipif(not MAPF.is_dir(), reason="shared/benchmarks not present")
 def test_scenario_file(tmp_path, capsys):
     out_json = tmp_path / "s.json"
-    rc = plan.main(["--planner", "astar", "--scen", str(MAPF / "room-32-32-4-random-1.scen"),
-                    "--limit", "6", "--json", str(out_json)])
+    rc = plan.main(
+        [
+            "--planner",
+            "astar",
+            "--scen",
+            str(MAPF / "room-32-32-4-random-1.scen"),
+            "--limit",
+            "6",
+            "--json",
+            str(out_json),
+        ]
+    )
     assert rc == 0
     report = json.loads(out_json.read_text())
     assert len(report["lines"]) == 6
     assert all(line["ratio"] == pytest.approx(1.0, abs=1e-7) for line in report["lines"])
     assert report["summary"]["optimal_within_1e-6"] == 6
     assert "ratio" in capsys.readouterr().out
-    rc = plan.main(["--planner", "theta", "--scen", str(MAPF / "room-32-32-4-random-1.scen"),
-                    "--limit", "6", "--json", str(out_json)])
+    rc = plan.main(
+        [
+            "--planner",
+            "theta",
+            "--scen",
+            str(MAPF / "room-32-32-4-random-1.scen"),
+            "--limit",
+            "6",
+            "--json",
+            str(out_json),
+        ]
+    )
     assert rc == 0
     report = json.loads(out_json.read_text())
     assert all(line["ratio"] <= 1.0 + 1e-9 for line in report["lines"])
