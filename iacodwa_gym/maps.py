@@ -435,6 +435,22 @@ def _blocked(cells: np.ndarray, r: int, c: int) -> bool:
 
 
 @njit(cache=True)
+def _line_clear(cells: np.ndarray, k: int, lo: float, hi: float, vertical: bool) -> bool:
+    """A piece [lo, hi] of grid line k is clear unless both of its sides are blocked."""
+    j = int(math.floor(lo))
+    while j < hi - 1e-9:
+        if j + 1 > lo + 1e-9:  # the piece overlaps cell j along the line
+            if vertical:
+                both = _blocked(cells, j, k - 1) and _blocked(cells, j, k)
+            else:
+                both = _blocked(cells, k - 1, j) and _blocked(cells, k, j)
+            if both:
+                return False
+        j += 1
+    return True
+
+
+@njit(cache=True)
 def _segment_clear(cells: np.ndarray, u0: float, w0: float, u1: float, w1: float) -> bool:
     """Exact test in grid coordinates (u = column axis, w = row axis from the top).
 
@@ -450,10 +466,12 @@ def _segment_clear(cells: np.ndarray, u0: float, w0: float, u1: float, w1: float
     if min(u0, u1) < -eps or max(u0, u1) > w + eps or min(w0, w1) < -eps or max(w0, w1) > h + eps:
         return False
     # Pieces along a grid line touch no interior.
-    on_u_line = du == 0.0 and abs(u0 - round(u0)) < eps
-    on_w_line = dw == 0.0 and abs(w0 - round(w0)) < eps
-    if on_u_line or on_w_line:
-        return True
+    # A segment along a grid line touches no cell interior, but it lies inside the union of
+    # blocked cells where the cells on both sides of the line are blocked.
+    if du == 0.0 and abs(u0 - round(u0)) < eps:
+        return _line_clear(cells, int(round(u0)), min(w0, w1), max(w0, w1), True)
+    if dw == 0.0 and abs(w0 - round(w0)) < eps:
+        return _line_clear(cells, int(round(w0)), min(u0, u1), max(u0, u1), False)
     if du == 0.0 and dw == 0.0:
         return not _blocked(cells, int(math.floor(w0)), int(math.floor(u0)))
     # Next grid-line crossing parameters along each axis.

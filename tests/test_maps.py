@@ -153,21 +153,27 @@ def test_distance_field_is_exact_along_a_wall() -> None:
 
 # ============================================================= line of sight
 def brute_line_of_sight(g: OccupancyGrid, a: np.ndarray, b: np.ndarray, n: int = 20001) -> bool:
-    """Dense sampling: blocked iff a sample lies strictly inside a blocked cell, or strictly
-    outside the map."""
+    """Dense sampling: blocked iff a sample lies in the interior of the union of the blocked
+    cells and the map's outside, i.e. every cell whose closure holds the sample is blocked
+    (outside cells count as blocked)."""
     t = np.linspace(0.0, 1.0, n)[:, None]
     p = a + t * (b - a)
     u = (p[:, 0] - g.origin[0]) / g.resolution
     v = (p[:, 1] - g.origin[1]) / g.resolution  # rows from the bottom
     eps = 1e-9
-    outside = (u < -eps) | (u > g.width + eps) | (v < -eps) | (v > g.height + eps)
-    if outside.any():
-        return False
-    fu, fv = u - np.floor(u), v - np.floor(v)
-    interior = (fu > eps) & (fu < 1 - eps) & (fv > eps) & (fv < 1 - eps)
-    col = np.clip(np.floor(u).astype(int), 0, g.width - 1)
-    row = np.clip(g.height - 1 - np.floor(v).astype(int), 0, g.height - 1)
-    return not (interior & g.cells[row, col]).any()
+    padded = np.pad(g.cells, 1, constant_values=True)[::-1]  # [row from bottom + 1, col + 1]
+    blocked_everywhere = np.ones(len(p), dtype=bool)
+    for du in (-eps * 10, eps * 10):
+        for dv in (-eps * 10, eps * 10):
+            on_u = np.abs(u - np.round(u)) < eps
+            on_v = np.abs(v - np.round(v)) < eps
+            cu = np.floor(np.where(on_u, np.round(u) + du, u)).astype(int) + 1
+            cv = np.floor(np.where(on_v, np.round(v) + dv, v)).astype(int) + 1
+            inside = (cu >= 0) & (cu < padded.shape[1]) & (cv >= 0) & (cv < padded.shape[0])
+            cell_blocked = np.ones(len(p), dtype=bool)
+            cell_blocked[inside] = padded[cv[inside], cu[inside]]
+            blocked_everywhere &= cell_blocked
+    return not blocked_everywhere.any()
 
 
 @pytest.mark.parametrize("res,origin", [(1.0, (0.0, 0.0)), (0.5, (-2.0, 3.0))])
@@ -917,3 +923,16 @@ def test_aco_benchmark_maps_load() -> None:
             g = load_map(BENCH / "aco" / row["file"])
             assert g.shape == (int(row["rows"]), int(row["cols"]))
             assert g.cells.sum() == int(row["n_obstacle_cells"])
+
+
+def test_line_of_sight_along_a_shared_edge_of_two_blocked_cells_is_blocked() -> None:
+    cells = np.zeros((4, 4), bool)
+    cells[1, 1] = cells[1, 2] = True  # a wall x in [1, 3], y in [2, 3]
+    cells[2, 0] = cells[3, 0] = True  # a wall against the map's left edge, y in [0, 2]
+    g = OccupancyGrid(cells)
+    assert not g.line_of_sight((2, 2.1), (2, 2.9))  # inside the wall, on the line x = 2
+    assert not g.line_of_sight((2, 1.5), (2, 3.5))
+    assert g.line_of_sight((0.5, 3), (3.5, 3))  # grazes the wall's top face
+    assert g.line_of_sight((1, 0.5), (1, 1.9))  # runs along the left wall's face
+    assert not g.line_of_sight((0, 0.5), (0, 1.5))  # on the map edge, against a blocked cell
+    assert g.line_of_sight((0, 2.5), (0, 3.5))  # on the map edge, beside free cells
