@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import gc
 import math
 import pickle
 import subprocess
@@ -632,13 +633,21 @@ def test_soak_random_steps_without_memory_growth():
 
     run(10_000)
     tracemalloc.start()
+    gc.collect()  # pymunk objects hold reference cycles: count live memory only
     before = tracemalloc.take_snapshot()
-    episodes = run(90_000)
+    episodes = run(45_000)
+    gc.collect()
+    middle = tracemalloc.take_snapshot()
+    episodes += run(45_000)
+    gc.collect()
     after = tracemalloc.take_snapshot()
     tracemalloc.stop()
-    growth = sum(s.size_diff for s in after.compare_to(before, "filename"))
+    first = sum(s.size_diff for s in middle.compare_to(before, "filename"))
+    total = sum(s.size_diff for s in after.compare_to(before, "filename"))
     assert episodes > 100
-    assert growth < 2_000_000  # bytes; a leak of one trajectory per episode would exceed it
+    # Bytes: one leaked space or trajectory per episode would add megabytes.
+    assert total < 1_000_000
+    assert total - first < 500_000  # and the second half adds nothing to speak of
 
 
 def _has_map(name: str) -> bool:
