@@ -238,7 +238,7 @@ QBOT2E = RobotPreset(
 
 PAPER = RobotPreset(
     name="paper",
-    radius=0.35,
+    radius=0.177,
     wheel_base=0.235,
     wheel_radius=0.035,
     mass=3.8,
@@ -251,8 +251,9 @@ PAPER = RobotPreset(
     dt=0.1,
     source=(
         "Xiao et al. 2022, Table 2: v_max 1 m/s, omega_max 20 deg/s, v_a 0.2 m/s^2, omega_a "
-        "50 deg/s^2, R 0.35 m, time resolution 0.1 s. The article gives no deceleration: taken "
-        "equal to the acceleration. Wheel base, wheel radius and mass: the QBot 2e's."
+        "50 deg/s^2, time resolution 0.1 s. The article gives no deceleration: taken equal to "
+        "the acceleration. Its R = 0.35 m is DWA's safety distance, not a body size: the body "
+        "(radius, wheel base, wheel radius, mass) is the QBot 2e's, the article's platform."
     ),
 )
 

@@ -35,7 +35,7 @@ def test_presets_carry_their_sources():
     assert q.omega_max == pytest.approx(math.pi)
     assert 0 < q.lin_acc < 2 and 0 < q.ang_acc < 10
     p = PAPER  # Table 2 of the article
-    assert (p.v_max, p.lin_acc, p.radius, p.dt) == (1.0, 0.2, 0.35, 0.1)
+    assert (p.v_max, p.lin_acc, p.radius, p.dt) == (1.0, 0.2, 0.177, 0.1)
     assert math.degrees(p.omega_max) == pytest.approx(20.0)
     assert math.degrees(p.ang_acc) == pytest.approx(50.0)
     for preset in PRESETS.values():
