@@ -47,7 +47,7 @@ class FusionConfig:
         stuck_steps: consecutive steps without an admissible velocity before re-planning.
         max_replans: re-plans allowed per episode.
         obstacles: "map" (the map's distance field, the paper's setting) or "scan" (the lidar
-            hit points in ``info["scan_points"]``).
+            hit points: ``info["scan_points"]`` where ``info["scan_hit"]``).
     """
 
     planner: str | None = "iaco"
@@ -185,7 +185,9 @@ class FusionPolicy(Policy):
             self.index += 1
         goal = targets[self.index]
         next_goal = targets[self.index + 1] if self.index + 1 < len(targets) else None
-        scan = self.info.get("scan_points") if self.config.obstacles == "scan" else None
+        scan = None
+        if self.config.obstacles == "scan":
+            scan = np.asarray(self.info["scan_points"])[np.asarray(self.info["scan_hit"])]
         decision = self.dwa.step(
             pose, velocity, goal, scan_points=scan, next_goal=next_goal, route=self.route
         )

@@ -125,3 +125,10 @@ def test_episodes_are_deterministic_under_a_seed():
     b = run_episode(EpisodeSpec("iacodwa", 5, env_kwargs, record_trajectory=True))
     assert a["trajectory"] == b["trajectory"]
     assert a["global_path"] == b["global_path"]
+
+
+def test_scan_based_tracking_reaches_the_goal():
+    env_kwargs = {"map": open_room(12, wall=(slice(0, 8), 6)), "start": (2.5, 9.5, 0.0),
+                  "goal": (10.5, 9.5), "n_beams": 90}
+    ep = run_episode(EpisodeSpec("astar-dwa", 0, env_kwargs, {"obstacles": "scan"}))
+    assert ep["reason"] == "goal" and not ep["collision"]
