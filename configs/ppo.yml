@@ -2,7 +2,7 @@
 # Keys: the meta keys of planners.learned.META_KEYS, and PPO constructor arguments.
 # Floats need a dot before the exponent (3.0e-4), or YAML reads them as strings.
 IndoorAGV-v0:
-  n_timesteps: 700000
+  n_timesteps: 500000
   policy: MlpPolicy
   n_envs: 2
   vec_env: subproc
@@ -15,13 +15,13 @@ IndoorAGV-v0:
   eval_freq: 25000
   n_eval_episodes: 20
   checkpoint_freq: 50000
-  # open maps first: clutter rises from difficulty 0.5 to 1 over the first 30% of the run
-  curriculum: {start: 0.5, end: 1.0, fraction: 0.3}
-  n_steps: 1024
+  # open maps first: clutter rises from difficulty 0.5 to 1 over the first 20% of the run
+  curriculum: {start: 0.5, end: 1.0, fraction: 0.2}
+  n_steps: 2048
   batch_size: 256
-  n_epochs: 10
-  learning_rate: 3.0e-4
-  gamma: 0.99
+  n_epochs: 5
+  learning_rate: lin_3.0e-4   # linear decay to 0
+  gamma: 0.995
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
