@@ -128,6 +128,7 @@ class DWAConfig:
             if f.name == "improved":
                 if not isinstance(self.improved, (bool, np.bool_)):
                     raise ValueError(f"DWAConfig.improved must be a bool, got {self.improved!r}")
+                object.__setattr__(self, "improved", bool(self.improved))
                 continue
             value = getattr(self, f.name)
             if isinstance(value, bool) or not isinstance(value, (int, float, np.floating)):
@@ -529,8 +530,9 @@ def key_node_term(
 def normalise(term: np.ndarray, mask: np.ndarray | None = None) -> np.ndarray:
     """The normalisation delta of Eqs. (23)/(26): each term divided by its sum over the window.
 
-    Choice: ``x_i / sum_j |x_j|`` over the admissible rollouts (the form of Fox et al. and of
-    the MATLAB DWA code whose Table 2 parameters the article uses); ``|.|`` keeps the order
+    Choice: ``x_i / sum_j |x_j|`` over the admissible rollouts: each term normalised over the
+    window (Fox, Burgard and Thrun 1997) in the form of the widely copied MATLAB DWA sample,
+    whose parameter values are those of Table 2; ``|.|`` keeps the order
     for a term that can be negative (sgdist). A term that is zero (or not finite) on every
     admissible rollout contributes 0. Inadmissible entries are 0. Non-finite values (a scan
     with nothing in range) count as the largest finite value.
@@ -696,17 +698,10 @@ class DWAPlanner:
 
         samples = sample_window(dynamic_window(vel, cfg), cfg)
         traj = rollout(pose_a, samples, cfg.dt, cfg.n_steps)
-        xy = traj[:, 1:, :2]
         if scan_points is not None:
-            hits = _as_scan(scan_points)
-            now = clearance_from_scan(hits, pose_a[None, :2], cfg.robot_radius)
-            ahead = clearance_from_scan(hits, xy, cfg.robot_radius)
+            clear = clearance_from_scan(_as_scan(scan_points), traj[:, :, :2], cfg.robot_radius)
         else:
-            now = clearance_from_grid(self.grid, pose_a[None, :2], cfg.robot_radius)
-            ahead = clearance_from_grid(self.grid, xy, cfg.robot_radius)
-        clear = np.empty((samples.shape[0], cfg.n_steps + 1))
-        clear[:, 0] = now[0]
-        clear[:, 1:] = ahead
+            clear = clearance_from_grid(self.grid, traj[:, :, :2], cfg.robot_radius)
         mask = admissible(samples, clear, cfg)
 
         heading = heading_term(traj, g, ng, cfg.pass_radius)

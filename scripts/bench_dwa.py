@@ -57,12 +57,14 @@ def _configs() -> dict[str, DWAConfig]:
     return {"paper": paper, "rollouts_320": qbot}
 
 
-def _time_steps(planner: DWAPlanner, pose, vel, goal, scan, route, repeats: int) -> float:
-    planner.step(pose, vel, goal, scan_points=scan, route=route)  # warm-up
+def _time_steps(planner: DWAPlanner, pose, vel, route, scan, repeats: int) -> float:
+    """Median seconds of ``step`` towards route[1] (IDWA: all terms, pass-through on)."""
+    kw = {"scan_points": scan, "next_goal": route[2], "route": route}
+    planner.step(pose, vel, route[1], **kw)  # warm-up (and numba compilation)
     times = []
     for _ in range(repeats):
         t0 = time.perf_counter()
-        planner.step(pose, vel, goal, scan_points=scan, route=route)
+        planner.step(pose, vel, route[1], **kw)
         times.append(time.perf_counter() - t0)
     return float(np.median(times) * 1e3)
 
@@ -73,7 +75,6 @@ def run(quick: bool = False) -> dict:
     grid = _grid()
     pose = np.array([3.0, 3.0, 0.3])
     vel = (0.3, 0.0)
-    goal = (17.0, 17.0)
     route = np.array([[3.0, 3.0], [15.5, 8.0], [17.0, 17.0]])
     scan = _scan(grid, pose)
     out: dict = {"repeats": repeats, "scan_points": int(scan.shape[0]), "cases": {}}
@@ -81,9 +82,7 @@ def run(quick: bool = False) -> dict:
         n = int(sample_window(dynamic_window(vel, cfg), cfg).shape[0])
         for source in ("map", "scan"):
             planner = DWAPlanner(cfg, grid)
-            ms = _time_steps(
-                planner, pose, vel, goal, scan if source == "scan" else None, route, repeats
-            )
+            ms = _time_steps(planner, pose, vel, route, scan if source == "scan" else None, repeats)
             case = {"rollouts": n, "steps_per_rollout": cfg.n_steps, "ms_per_step": round(ms, 4)}
             if source == "map":
                 case["target_ms"] = TARGET_MS[name]

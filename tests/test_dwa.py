@@ -576,3 +576,19 @@ def test_env2_key_node_term_speeds_up_tracking(env2, offset):
     assert with_sg.reached and without.reached
     assert with_sg.time_s < 0.7 * without.time_s
     assert with_sg.path_length < 0.8 * without.path_length
+
+
+def test_bench_script_reports_both_windows():
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "scripts" / "bench_dwa.py"
+    spec = importlib.util.spec_from_file_location("bench_dwa", path)
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    out = bench.run(quick=True)
+    cases = out["cases"]
+    assert set(cases) == {"paper/map", "paper/scan", "rollouts_320/map", "rollouts_320/scan"}
+    assert cases["paper/map"]["rollouts"] == 55
+    assert cases["rollouts_320/map"]["rollouts"] == 320
+    assert all(c["steps_per_rollout"] == 30 and c["ms_per_step"] > 0 for c in cases.values())
