@@ -35,7 +35,7 @@ import numpy as np
 from numba import njit
 
 from iacodwa_gym.maps import NEIGHBOUR_COSTS, NEIGHBOUR_OFFSETS, OccupancyGrid
-from iacodwa_gym.metrics import path_length
+from iacodwa_gym.metrics import count_turns, path_length
 from planners.base import PlanResult, PlanStatus, validate_query
 from planners.grid_search import (
     cell_of,
@@ -50,8 +50,10 @@ from planners.key_nodes import key_nodes as shorten_key_nodes
 from planners.key_nodes import taut_path
 
 HEURISTICS = ("edge", "goal", "paper")
+TAU_UNITS = ("reference", "absolute")
+ELITE_PATHS = ("iteration", "global")
 DEAD_ENDS = ("backtrack", "discard")
-SELECTS = ("grid", "key_nodes")
+SELECTS = ("grid", "key_nodes", "taut")
 N_TURN_CLASSES = 5  # heading change 0, 45, 90, 135, 180 degrees
 GOAL_DISTANCE_FLOOR = 0.5  # cells: d_je used at the goal cell by the "goal" heuristic
 
@@ -81,11 +83,20 @@ class ACOConfig:
         R: fitness threshold between second- and third-level ants (Eq. 11), in (0, 1).
         elite_update: best-path reward and worst-path penalty (Eqs. 15-17).
         tau_min, tau_max: bounds the pheromone is clipped to after every update.
+        tau_unit: unit of tau0, tau_min and tau_max: "reference", multiples of Q / L_ref
+            with L_ref the obstacle-free octile distance from start to goal (so one ant's
+            deposit Q/L_k is comparable to tau0 from the first iteration, on every map), or
+            "absolute".
+        elite_path: the path Eq. (16) rewards: "iteration", the iteration's best (as printed),
+            or "global", the best found so far (elitist; extension).
         key_nodes: shorten the best path with the key-node strategy (Section 3.2.4).
         taut: after key nodes, pull the path taut over nearby obstacle corners (extension).
         select: which path the run returns: "grid", the shortest grid path found (the
-            article), or "key_nodes", the iteration-best grid path whose key-node path is
-            shortest (extension; iterations_to_best is then the iteration that found it).
+            article), "key_nodes", the iteration-best grid path whose key-node path is
+            shortest, or "taut", the one whose returned path (after ``taut``) is shortest
+            (extensions; iterations_to_best is then the iteration that found it).
+        turn_tolerance: with ``select`` other than "grid", the relative length slack within
+            which the candidate with fewer turns is preferred (0: shortest only).
         dead_end: "backtrack" or "discard" an ant that has no admissible neighbour.
         max_steps: cap on the moves of one walk (backtracking included); 0 = automatic
             (2 x free cells + 2, which a backtracking walk never exceeds).
@@ -116,9 +127,12 @@ class ACOConfig:
     elite_update: bool = False
     tau_min: float = 1e-3
     tau_max: float = 1e3
+    tau_unit: str = "reference"
+    elite_path: str = "iteration"
     key_nodes: bool = False
     taut: bool = False
     select: str = "grid"
+    turn_tolerance: float = 0.0
     dead_end: str = "backtrack"
     max_steps: int = 0
     corner_cutting: bool = False
@@ -134,6 +148,7 @@ class ACOConfig:
         check_number(me, "rho", self.rho, low=0.0, high=1.0, low_open=True, high_open=True)
         check_number(me, "R", self.R, low=0.0, high=1.0, low_open=True, high_open=True)
         check_number(me, "q0", self.q0, low=0.0, high=1.0)
+        check_number(me, "turn_tolerance", self.turn_tolerance, low=0.0, high=1.0)
         for name in ("Q", "tau0", "tau_min", "tau_max"):
             check_number(me, name, getattr(self, name), low=0.0, low_open=True)
         if self.tau_min > self.tau_max:
@@ -159,6 +174,12 @@ class ACOConfig:
             raise ValueError(f"{me}: heuristic must be one of {HEURISTICS}, got {self.heuristic!r}")
         if self.select not in SELECTS:
             raise ValueError(f"{me}: select must be one of {SELECTS}, got {self.select!r}")
+        if self.tau_unit not in TAU_UNITS:
+            raise ValueError(f"{me}: tau_unit must be one of {TAU_UNITS}, got {self.tau_unit!r}")
+        if self.elite_path not in ELITE_PATHS:
+            raise ValueError(
+                f"{me}: elite_path must be one of {ELITE_PATHS}, got {self.elite_path!r}"
+            )
         if self.dead_end not in DEAD_ENDS:
             raise ValueError(f"{me}: dead_end must be one of {DEAD_ENDS}, got {self.dead_end!r}")
         if self.seed is not None:
@@ -425,6 +446,35 @@ def _update_pheromone(
     [tau_min, tau_max]; dtau_k is Q/L_k (Eq. 4) or graded (Eq. 14); dtau+ = Q/L_b on the
     iteration's best path and dtau- = Q/L_w on its worst (Eqs. 15-17).
     """
+    none = np.zeros((1, 1), dtype=np.int64)
+    _update_core(
+        tau, paths, moves, counts, lengths, rho, Q, graded, R, elite, tau_min, tau_max,
+        none, none, 0, np.inf,
+    )  # fmt: skip
+
+
+@njit(cache=True)
+def _update_core(
+    tau: np.ndarray,
+    paths: np.ndarray,
+    moves: np.ndarray,
+    counts: np.ndarray,
+    lengths: np.ndarray,
+    rho: float,
+    Q: float,
+    graded: bool,
+    R: float,
+    elite: bool,
+    tau_min: float,
+    tau_max: float,
+    gb_path: np.ndarray,
+    gb_moves: np.ndarray,
+    gb_count: int,
+    gb_len: float,
+) -> None:
+    """:func:`_update_pheromone`; if ``gb_count > 0`` the reward of Eq. (16) goes to the path
+    ``gb_path[0, :gb_count]`` (moves ``gb_moves``) of length ``gb_len`` instead of the
+    iteration's best."""
     n_ants = lengths.shape[0]
     tau *= 1.0 - rho
     lb = np.inf
@@ -464,7 +514,10 @@ def _update_pheromone(
             if d != 0.0:
                 _deposit(tau, paths, moves, a, counts[a], d)
         if elite and lb > 0.0:
-            _deposit(tau, paths, moves, ib, counts[ib], rho * Q / lb)
+            if gb_count > 0 and gb_len > 0.0:
+                _deposit(tau, gb_path, gb_moves, 0, gb_count, rho * Q / gb_len)
+            else:
+                _deposit(tau, paths, moves, ib, counts[ib], rho * Q / lb)
             _deposit(tau, paths, moves, iw, counts[iw], -Q / lw)
     h, m = tau.shape
     for i in range(h):
@@ -499,6 +552,7 @@ def _colony(
     elite: bool,
     tau_min: float,
     tau_max: float,
+    elite_global: bool,
     history: np.ndarray,
     best_path: np.ndarray,
     iter_paths: np.ndarray,
@@ -523,6 +577,8 @@ def _colony(
     counts = np.zeros(n_ants, dtype=np.int64)
     lengths = np.empty(n_ants)
     stamp = np.zeros(n, dtype=np.int64)
+    gb_path = np.zeros((1, n), dtype=np.int64)
+    gb_moves = np.zeros((1, n), dtype=np.int64)
     best_len = np.inf
     best_cnt = 0
     it_best = 0
@@ -559,9 +615,6 @@ def _colony(
             counts,
             lengths,
         )
-        _update_pheromone(
-            tau, paths, moves, counts, lengths, rho, Q, graded, R, elite, tau_min, tau_max
-        )
         a_best = 0
         for a in range(1, n_ants):
             if lengths[a] < lengths[a_best]:
@@ -570,7 +623,13 @@ def _colony(
             best_len = lengths[a_best]
             best_cnt = counts[a_best]
             best_path[:best_cnt] = paths[a_best, :best_cnt]
+            gb_path[0, :best_cnt] = paths[a_best, :best_cnt]
+            gb_moves[0, :best_cnt] = moves[a_best, :best_cnt]
             it_best = it + 1
+        _update_core(
+            tau, paths, moves, counts, lengths, rho, Q, graded, R, elite, tau_min, tau_max,
+            gb_path, gb_moves, best_cnt if elite_global else 0, best_len,
+        )  # fmt: skip
         history[it] = best_len
         if iter_paths.shape[0] > 0:  # keep every iteration's best ant
             iter_counts[it] = counts[a_best]
@@ -637,27 +696,48 @@ class AntColonyPlanner:
                 ),
                 t0,
             )
-        rc = np.stack([best_cells // w, best_cells % w], axis=1)
-        poly = cells_to_polyline(grid, rc, s_pt, g_pt)
-        keys = shorten_key_nodes(grid, poly, corner_cutting=cc)
-        if c.select == "key_nodes":
-            # The iteration-best path whose key-node path is shortest (earliest on ties).
-            best_key_len = path_length(keys)
+
+        def finish(cells: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+            """(grid cells (row, col), key nodes, returned path) of a flat-cell grid path."""
+            crc = np.stack([cells // w, cells % w], axis=1)
+            cpoly = cells_to_polyline(grid, crc, s_pt, g_pt)
+            ckeys = shorten_key_nodes(grid, cpoly, corner_cutting=cc)
+            if c.key_nodes:
+                cpath = ckeys
+                if c.taut:
+                    cpath = taut_path(grid, ckeys, corner_cutting=cc)
+                    ckeys = cpath
+            else:
+                cpath = taut_path(grid, cpoly, corner_cutting=cc) if c.taut else cpoly
+            return crc, ckeys, cpath
+
+        if c.select == "grid":
+            rc, keys, path = finish(best_cells)
+        else:
+            # Every iteration's best grid path is finished; the returned one is the shortest
+            # by key-node path ("key_nodes") or returned path ("taut"), earliest on ties. With
+            # turn_tolerance > 0, the fewest turns wins among those within that relative slack
+            # of the shortest. iterations_to_best is the chosen path's iteration.
+            done: dict[bytes, tuple[np.ndarray, np.ndarray, float, int]] = {}
+            scored = []
             for it, cells in candidates:
                 crc = np.stack([cells // w, cells % w], axis=1)
                 cpoly = cells_to_polyline(grid, crc, s_pt, g_pt)
-                ckeys = shorten_key_nodes(grid, cpoly, corner_cutting=cc)
-                klen = path_length(ckeys)
-                if klen < best_key_len - 1e-9 or (abs(klen - best_key_len) < 1e-9 and it < it_best):
-                    best_key_len, it_best, rc, poly, keys = klen, it, crc, cpoly, ckeys
-        path = poly
-        if c.key_nodes:
-            path = keys
-            if c.taut:
-                path = taut_path(grid, keys, corner_cutting=cc)
-                keys = path
-        elif c.taut:
-            path = taut_path(grid, poly, corner_cutting=cc)
+                tag = shorten_key_nodes(grid, cpoly, corner_cutting=cc).tobytes()
+                if tag not in done:  # the finishing step depends on the key nodes only
+                    _, ck, cp = finish(cells)
+                    length = path_length(ck if c.select == "key_nodes" else cp)
+                    turns = count_turns(cp) if c.turn_tolerance > 0 else 0
+                    done[tag] = (ck, cp, length, turns)
+                ck, cp, length, turns = done[tag]
+                scored.append((length, turns, it, crc, ck, cp))
+            shortest = min(x[0] for x in scored)
+            slack = shortest * c.turn_tolerance + 1e-9
+            pick = min(
+                (x for x in scored if x[0] <= shortest + slack),
+                key=lambda x: (x[1], x[0], x[2]) if c.turn_tolerance > 0 else (x[0], x[2]),
+            )
+            _, _, it_best, rc, keys, path = pick
         return found_result(
             path,
             t0,
@@ -695,10 +775,19 @@ class AntColonyPlanner:
         # eta = 1/base, so eta^beta = exp(-beta log base); going straight back (base inf) gets 0.
         log_base = np.ascontiguousarray(np.minimum(np.log(base), 700.0))
         seeds = rng.integers(0, 2**63 - 1, size=(c.iterations, c.ants), dtype=np.int64)
-        tau = np.full((n, 8), float(c.tau0))
+        # The article gives no tau0 nor bounds; by default they are in units of Q / L_ref,
+        # L_ref = obstacle-free octile distance start -> goal (a lower bound on every path).
+        unit = 1.0
+        if c.tau_unit == "reference":
+            sr_, sc_ = divmod(s, w)
+            dr, dc = abs(sr_ - gr), abs(sc_ - gc)
+            l_ref = (max(dr, dc) + (math.sqrt(2.0) - 1.0) * min(dr, dc)) * grid.resolution
+            unit = c.Q / l_ref
+        tau_lo, tau_hi = float(c.tau_min) * unit, float(c.tau_max) * unit
+        tau = np.full((n, 8), float(c.tau0) * unit)
         history = np.full(c.iterations, math.inf)
         best_path = np.empty(n, dtype=np.int64)
-        keep = c.select == "key_nodes"
+        keep = c.select != "grid"
         iter_paths = np.zeros((c.iterations, n) if keep else (0, 0), dtype=np.int64)
         iter_counts = np.zeros(c.iterations if keep else 0, dtype=np.int64)
         best_cnt, it_best = _colony(
@@ -721,8 +810,9 @@ class AntColonyPlanner:
             c.graded_update,
             float(c.R),
             c.elite_update,
-            float(c.tau_min),
-            float(c.tau_max),
+            tau_lo,
+            tau_hi,
+            c.elite_path == "global",
             history,
             best_path,
             iter_paths,

@@ -12,8 +12,11 @@ iaco-exp1      + pseudo-random transition (Eq. 7), adaptive q0 (Eq. 8), alpha/be
 iaco-exp2      + the heuristic of Eqs. (5)-(6), a 0.7, b 0.3
 iaco-exp3      + dynamic grading, differentiated update, reward/penalty (Eqs. 10-17), R 0.95
 iaco           + key-node path optimisation (Section 3.2.4): the article's full IACO
-iaco-taut      iaco returning the iteration-best path with the shortest key-node path, pulled
-               taut over obstacle corners (an extension, not in the article)
+iaco-taut      iaco + documented refinements (extensions, not in the article): every
+               iteration's best path is key-noded and pulled taut over obstacle corners; the
+               shortest wins, fewer turns breaking near-ties (1.5% length slack)
+iaco-fusion    the global planner of IACO-DWA: the same preset as iaco-taut, under a name
+               the fusion keeps even if the best variant changes
 =============  ==============================================================================
 
 Every planner accepts ``seed`` (ignored by the deterministic ones) and ``corner_cutting``.
@@ -51,6 +54,9 @@ _IACO_EXP1: dict[str, Any] = {
 _IACO_EXP2 = {**_IACO_EXP1, "heuristic": "paper", "a": 0.7, "b": 0.3}
 _IACO_EXP3 = {**_IACO_EXP2, "graded_update": True, "elite_update": True, "R": 0.95}
 _IACO = {**_IACO_EXP3, "key_nodes": True}
+# Refinements (docs/PLANNERS.md, "Extensions"): choose among every iteration's best path by
+# the length after key nodes + taut pulling; within 1.5% of the shortest, fewer turns win.
+_IACO_TAUT = {**_IACO, "taut": True, "select": "taut", "turn_tolerance": 0.015}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -84,10 +90,10 @@ PLANNERS: dict[str, PlannerSpec] = {
     ),
     "iaco": PlannerSpec(AntColonyPlanner, ACOConfig, _IACO, "exp3 + key nodes: full IACO"),
     "iaco-taut": PlannerSpec(
-        AntColonyPlanner,
-        ACOConfig,
-        {**_IACO, "taut": True, "select": "key_nodes"},
-        "IACO, best key-node path pulled taut (extension)",
+        AntColonyPlanner, ACOConfig, _IACO_TAUT, "IACO + taut key-node paths (extension)"
+    ),
+    "iaco-fusion": PlannerSpec(
+        AntColonyPlanner, ACOConfig, _IACO_TAUT, "IACO-DWA's global planner (= iaco-taut)"
     ),
 }
 
