@@ -62,6 +62,11 @@ def _stats(values: list[float]) -> dict[str, float]:
     return {"best": float(a.min()), "worst": float(a.max()), "mean": float(a.mean())}
 
 
+def _grid_convergence(history: np.ndarray) -> int:
+    h = np.asarray(history, dtype=float)
+    return int(np.argmax(h <= h[-1] + 1e-9)) + 1
+
+
 def _reduction(base: float, new: float) -> float:
     return float((base - new) / base) if base else 0.0
 
@@ -104,6 +109,9 @@ def bench_map(name: str, seeds: int, corner_cutting: bool) -> dict[str, Any]:
             "grid_length": _stats([r.history[-1] for r in found]),
             "turns": _stats([r.turns for r in found]),
             "iterations_to_best": _stats([r.iterations_to_best for r in found]),
+            # The first iteration whose best-so-far grid length equals the final one (the
+            # colony's own convergence; iterations_to_best is that of the returned path).
+            "grid_iterations_to_best": _stats([_grid_convergence(r.history) for r in found]),
             "time_s": {
                 **_stats([r.time_s for r in found]),
                 "median": float(np.median([r.time_s for r in found])),
@@ -113,7 +121,10 @@ def bench_map(name: str, seeds: int, corner_cutting: bool) -> dict[str, Any]:
                 "mean": float(np.mean(lengths)) / exact - 1,
             },
             "runs_with_no_more_turns_than_theta": int(sum(r.turns <= theta_turns for r in found)),
-            "all_collision_free": all(collision_free(grid, r.path, corner_cutting) for r in found),
+            "collision_free_runs": (
+                free := sum(collision_free(grid, r.path, corner_cutting) for r in found)
+            ),
+            "all_collision_free": free == len(found),
         }
     out["planners"] = colonies
     aco = colonies["aco"]
@@ -131,28 +142,47 @@ def bench_map(name: str, seeds: int, corner_cutting: bool) -> dict[str, Any]:
             for stat in ("best", "mean")
         }
     out["comparisons"] = comparisons
-    targets = {}
+    out["targets"] = targets_of(colonies, comparisons, exact, theta_turns, grid.shape)
+    return out
+
+
+def _target(measured: float, op: str, limit: float, unit: str = "") -> dict[str, Any]:
+    met = measured <= limit + 1e-12 if op == "<=" else measured >= limit - 1e-12
+    return {"measured": measured, "target": f"{op} {limit:g}{unit}", "pass": bool(met)}
+
+
+def targets_of(
+    colonies: dict[str, Any],
+    comparisons: dict[str, Any],
+    exact: float,
+    theta_turns: int,
+    shape: tuple[int, int],
+) -> dict[str, Any]:
+    """Every quality target of the issue, measured against its threshold, per IACO variant."""
+    limit = 0.05 if shape == (20, 20) else 0.3
+    targets: dict[str, Any] = {}
     for planner in ("iaco", "iaco-taut"):
         c = colonies[planner]
-        cmp_best = comparisons[f"{planner}_vs_aco"]["best"]
+        best = comparisons[f"{planner}_vs_aco"]["best"]
+        mean = comparisons[f"{planner}_vs_aco"]["mean"]
         targets[planner] = {
-            "best_within_2pct_of_exact": c["length_over_exact"]["best"] <= 0.02,
-            "mean_within_5pct_of_exact": c["length_over_exact"]["mean"] <= 0.05,
-            "best_turns_le_theta": c["turns"]["best"] <= theta_turns,
-            "mean_turns_le_theta": c["turns"]["mean"] <= theta_turns,
-            "collision_free": c["all_collision_free"],
-            "length_reduction_ge_10pct": cmp_best["length_reduction"] >= 0.10,
-            "turns_reduction_ge_60pct": cmp_best["turns_reduction"] >= 0.60,
-            "iterations_reduction_ge_80pct": cmp_best["iterations_reduction"] >= 0.80,
+            "best_length_over_exact": _target(c["length_over_exact"]["best"], "<=", 0.02),
+            "mean_length_over_exact": _target(c["length_over_exact"]["mean"], "<=", 0.05),
+            "best_turns_vs_theta": _target(c["turns"]["best"], "<=", theta_turns),
+            "mean_turns_vs_theta": _target(c["turns"]["mean"], "<=", theta_turns),
+            "collision_free_runs": _target(
+                c["found"] - c["collision_free_runs"], "<=", 0, " colliding runs"
+            ),
+            "length_reduction_vs_aco_best": _target(best["length_reduction"], ">=", 0.10),
+            "turns_reduction_vs_aco_best": _target(best["turns_reduction"], ">=", 0.60),
+            "iterations_reduction_vs_aco_best": _target(best["iterations_reduction"], ">=", 0.80),
+            "length_reduction_vs_aco_mean": _target(mean["length_reduction"], ">=", 0.10),
+            "turns_reduction_vs_aco_mean": _target(mean["turns_reduction"], ">=", 0.60),
+            "iterations_reduction_vs_aco_mean": _target(mean["iterations_reduction"], ">=", 0.80),
+            "median_time_s": _target(c["time_s"]["median"], "<=", limit, " s"),
         }
-    limit = 0.05 if grid.shape == (20, 20) else 0.3
-    targets["iaco_median_time_s_le"] = {
-        "limit_s": limit,
-        "median_s": colonies["iaco"]["time_s"]["median"],
-        "met": colonies["iaco"]["time_s"]["median"] <= limit,
-    }
-    out["targets"] = targets
-    return out
+        targets[planner]["all_pass"] = all(v["pass"] for v in targets[planner].values())
+    return targets
 
 
 def bench_movingai(lines_per_map: int) -> dict[str, Any]:
@@ -197,7 +227,16 @@ def run(quick: bool = False) -> dict[str, Any]:
     for cc in (False,) if quick else (False, True):
         for name in MAPS:
             maps.append(bench_map(name, seeds, cc))
+    summary = [
+        f"{m['map']} cc={m['corner_cutting']} {p} {k}: {v['measured']:.4g} (target {v['target']})"
+        f" {'PASS' if v['pass'] else 'FAIL'}"
+        for m in maps
+        for p, tv in m["targets"].items()
+        for k, v in tv.items()
+        if k != "all_pass"
+    ]
     return {
+        "targets_summary": summary,
         "maps": maps,
         "movingai": bench_movingai(5 if quick else 100),
         "wall_time_s": time.perf_counter() - t0,
