@@ -14,6 +14,7 @@ from iacodwa_gym.maps import OccupancyGrid
 from planners.aco import (
     TURN_CLASSES,
     ACOConfig,
+    _update_core,
     _update_pheromone,
     ant_levels,
     direction_factor,
@@ -181,6 +182,10 @@ def test_reward_penalty_eqs15_17_and_bounds():
         ({"alpha_min": 2.0}, "alpha_min"),
         ({"key_nodes": 1}, "key_nodes"),
         ({"seed": -1}, "seed"),
+        ({"tau_unit": "metres"}, "tau_unit"),
+        ({"elite_path": "best"}, "elite_path"),
+        ({"select": "shortest"}, "select"),
+        ({"turn_tolerance": -0.1}, "turn_tolerance"),
         ({"beta": float("nan")}, "beta"),
     ],
 )
@@ -267,11 +272,82 @@ def test_select_key_nodes_and_taut_never_worse():
     s, g = centre(grid, 0, 0), centre(grid, 11, 11)
     base = make_planner("iaco", seed=3, **FAST).plan(grid, s, g)
     sel = make_planner("iaco", seed=3, select="key_nodes", **FAST).plan(grid, s, g)
-    taut = make_planner("iaco-taut", seed=3, **FAST).plan(grid, s, g)
+    taut = make_planner("iaco-taut", seed=3, turn_tolerance=0.0, **FAST).plan(grid, s, g)
     assert sel.length <= base.length + 1e-9
     assert taut.length <= sel.length + 1e-9
     assert polyline_free(grid, taut.path)
     assert np.array_equal(sel.history, base.history)  # same colony, other choice
+    assert np.array_equal(taut.history, base.history)
+    assert 1 <= taut.iterations_to_best <= FAST["iterations"]
+
+
+def test_select_taut_turn_tolerance_trades_length_for_turns():
+    grid = maze()
+    s, g = centre(grid, 0, 0), centre(grid, 11, 11)
+    for seed in range(3):
+        kw = {"seed": seed, "ants": 20, "iterations": 30}
+        short = make_planner("iaco-taut", turn_tolerance=0.0, **kw).plan(grid, s, g)
+        tol = make_planner("iaco-taut", turn_tolerance=0.1, **kw).plan(grid, s, g)
+        assert tol.turns <= short.turns
+        assert short.length <= tol.length + 1e-9 <= 1.1 * short.length + 1e-9
+        assert polyline_free(grid, tol.path)
+        # key_nodes of a taut result are its bends, for the fusion's local planner.
+        assert np.allclose(tol.key_nodes, tol.path)
+
+
+def test_tau_unit_reference_scales_tau0_and_bounds():
+    grid = maze()
+    s, g = centre(grid, 0, 0), centre(grid, 11, 11)
+    l_ref = 11 * math.sqrt(2)  # octile distance between the start and goal cells, metres
+    for name in ("aco", "iaco"):
+        ref = make_planner(name, seed=2, tau0=2.0, tau_min=1e-2, **FAST).plan(grid, s, g)
+        ab = make_planner(
+            name,
+            seed=2,
+            tau_unit="absolute",
+            tau0=2.0 / l_ref,
+            tau_min=1e-2 / l_ref,
+            tau_max=1e3 / l_ref,
+            **FAST,
+        ).plan(grid, s, g)
+        assert np.array_equal(ref.grid_path, ab.grid_path)
+        assert np.allclose(ref.history, ab.history)
+    # The scale matters: tau0 = 1 absolute is another colony than tau0 = Q / L_ref.
+    runs = [
+        make_planner("iaco", seed=i, tau_unit=u, **FAST).plan(grid, s, g).history.tobytes()
+        for i in range(4)
+        for u in ("reference", "absolute")
+    ]
+    assert len(set(runs)) > 4
+
+
+def test_elite_path_global_rewards_the_best_so_far():
+    tau = np.full((4, 8), 1.0)
+    paths, moves, counts = _line_paths(4, [[0, 1], [0, 1, 2, 3]])
+    lengths = np.array([3.0, 3.0])  # this iteration: two ants, both 3 m
+    gb_path = np.array([[0, 1, 2, 3]], dtype=np.int64)
+    gb_moves = np.full((1, 4), 3, dtype=np.int64)
+    # Best so far 2 m along 0 -> 1 -> 2 -> 3; the reward rho Q / L goes there.
+    _update_core(
+        tau, paths, moves, counts, lengths, 0.3, 1.0, False, 0.95, True, 1e-9, 1e9,
+        gb_path, gb_moves, 4, 2.0,
+    )  # fmt: skip
+    # Move 2 -> 3: only the second ant (1/3), the global best's reward (0.3/2), and the
+    # worst path's penalty (the first ant on ties is both best and worst of the iteration).
+    assert tau[2, 3] == pytest.approx(0.7 + 1 / 3 + 0.3 / 2)
+    tau2 = np.full((4, 8), 1.0)
+    _update_pheromone(tau2, paths, moves, counts, lengths, 0.3, 1.0, False, 0.95, True, 1e-9, 1e9)
+    assert tau2[2, 3] == pytest.approx(0.7 + 1 / 3)  # iteration-best reward went to ant 0
+    assert tau2[0, 3] == pytest.approx(0.7 + 2 / 3 + 0.3 / 3 - 1 / 3)
+
+
+def test_iaco_fusion_is_the_taut_variant():
+    from planners.registry import planner_params
+
+    assert planner_params("iaco-fusion") == planner_params("iaco-taut")
+    p = planner_params("iaco-fusion")
+    assert p["key_nodes"] and p["taut"] and p["select"] == "taut"
+    assert p["heuristic"] == "paper" and p["graded_update"] and p["elite_update"]
 
 
 @pytest.mark.skipif(not ACO_MAP.is_file(), reason="shared/benchmarks not present")
