@@ -2,7 +2,7 @@
 
 from typing import Any
 
-from iacodwa_gym.maps import MapError, MapMeta, OccupancyGrid
+from iacodwa_gym.maps import MapError, MapMeta, OccupancyGrid, list_maps, load_map, save_map
 from iacodwa_gym.registration import ENV_ID, register_envs
 
 register_envs()
@@ -29,5 +29,14 @@ def __getattr__(name: str) -> Any:
     raise AttributeError(f"module 'iacodwa_gym' has no attribute {name!r}")
 
 
-__all__ = ["ENV_ID", "MapError", "MapMeta", "OccupancyGrid", *_LAZY]
+__all__ = [
+    "ENV_ID",
+    "MapError",
+    "MapMeta",
+    "OccupancyGrid",
+    "list_maps",
+    "load_map",
+    "save_map",
+    *_LAZY,
+]
 __version__ = "0.1.0"
