@@ -31,6 +31,7 @@ import re
 import subprocess
 import sys
 import time
+import warnings
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -56,17 +57,20 @@ __all__ = [
     "barn_world",
     "dwa_experiment",
     "fill_doc_blocks",
+    "fill_docs_from_tables",
     "fusion_experiment",
     "gradient_experiment",
     "headline_claims",
     "markdown_table",
     "movingai_quality",
     "reproduce",
+    "speed_benchmark",
+    "speed_markdown",
 ]
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_SHARED = ROOT.parent / "shared"
-PARTS = ("table1", "dwa", "fusion", "movingai", "barn")
+PARTS = ("speed", "table1", "dwa", "fusion", "movingai", "barn")
 
 # --------------------------------------------------------------------- the article's numbers
 #: Quoted from the article (Xiao et al. 2022): the abstract and Sections 6.3.1-6.3.2. The
@@ -532,21 +536,16 @@ def _gradient_figures(
         if hist.size == 0:
             continue
         it = np.arange(1, hist.shape[1] + 1)
-        with np.errstate(all="ignore"):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # iterations before any path
             mean = np.nanmean(hist, axis=0)
-        bx.plot(it, mean, "-", color=colour, lw=1.6, label=label)
-        bx.fill_between(
-            it, np.nanmin(hist, axis=0), np.nanmax(hist, axis=0), color=colour, alpha=0.12
-        )
-    for colour, (label, name) in zip(COLOURS, TABLE1_ROWS):
-        if name in ("astar", "theta"):
-            bx.axhline(
-                reports[label]["summary"]["length"]["best"],
-                color=colour,
-                ls=":",
-                lw=1.2,
-                label=f"{label} (reference)",
-            )
+            low, high = np.nanmin(hist, axis=0), np.nanmax(hist, axis=0)
+        # IACO's colony is Experiment 3's (same seeds): the curves coincide, IACO dashed.
+        bx.plot(it, mean, "--" if name == "iaco" else "-", color=colour, lw=1.6, label=label)
+        bx.fill_between(it, low, high, color=colour, alpha=0.12)
+    astar = reports["A*"]["summary"]["length"]["best"]
+    if astar is not None:
+        bx.axhline(astar, color="black", ls=":", lw=1.2, label="A* (grid optimum)")
     bx.set_xlabel("iteration")
     bx.set_ylabel("best grid-path length so far (m)")
     bx.set_title(
@@ -1668,6 +1667,98 @@ def _barn_figure(
     return _save(fig, cfg, "barn_examples.png")
 
 
+# --------------------------------------------------------------------- speed (benchmark.py)
+def _flatten(obj: Any, prefix: str = "") -> list[tuple[str, Any]]:
+    out: list[tuple[str, Any]] = []
+    if isinstance(obj, dict):
+        for k, v in obj.items():
+            out += _flatten(v, f"{prefix}/{k}" if prefix else str(k))
+    elif isinstance(obj, list) and obj and all(isinstance(x, dict) for x in obj):
+        for i, item in enumerate(obj):
+            name = item.get("map", item.get("name", i))
+            out += _flatten(item, f"{prefix}[{name}]")
+    elif isinstance(obj, (bool, int, float, str)):
+        out.append((prefix, obj))
+    return out
+
+
+_SPEED_KEYS = ("per_s", "ms", "time_s", "target", "meets", "rollouts", "steps")
+
+
+def _is_speed_leaf(key: str) -> bool:
+    parts = key.split("/")
+    if any(t in parts[-1] for t in _SPEED_KEYS):
+        return True
+    # e.g. planners/[map]/planners/aco/time_s/median
+    return (
+        len(parts) >= 2
+        and any(t in parts[-2] for t in _SPEED_KEYS)
+        and parts[-1] in ("median", "mean")
+    )
+
+
+def speed_markdown(report: dict[str, Any]) -> str:
+    """Markdown tables of the speed figures in a ``scripts/benchmark.py`` JSON report.
+
+    Per suite: every numeric or boolean leaf whose name mentions a rate, a time, a target or
+    a size (``_SPEED_KEYS``), and the suite's ``targets_summary`` lines if it has them.
+    """
+    parts = []
+    machine = report.get("machine", {})
+    parts.append(
+        f"Machine: Python {machine.get('python', '?')}, {machine.get('processor', '?')}"
+        f" ({_cpu_name()}), started {report.get('started', '?')}."
+    )
+    for suite, body in report.items():
+        if suite in ("machine", "started") or not isinstance(body, dict):
+            continue
+        if "skipped" in body:
+            parts.append(f"**{suite}**: skipped ({body['skipped']}).")
+            continue
+        leaves = [(k, v) for k, v in _flatten(body) if not isinstance(v, str) and _is_speed_leaf(k)]
+        unit = body.get("unit")
+        text = f"**{suite}**" + (f" ({unit})" if isinstance(unit, str) else "")
+        if leaves:
+            rows = [[f"`{k}`", f"{v:.4g}" if isinstance(v, float) else str(v)] for k, v in leaves]
+            text += "\n\n" + markdown_table(["figure", "value"], rows)
+        summary = body.get("targets_summary")
+        if isinstance(summary, list) and summary:
+            text += "\n\nTargets:\n\n" + "\n".join(f"- {line}" for line in summary)
+        parts.append(text)
+    return "\n\n".join(parts) + "\n"
+
+
+def speed_benchmark(cfg: ReproConfig) -> dict[str, Any]:
+    """Run ``scripts/benchmark.py`` (``--quick`` in quick mode) in a subprocess, first and
+    alone, keep its JSON as ``tables/benchmark.json`` and render it (:func:`speed_markdown`).
+
+    A failing benchmark is reported as skipped (with its exit status and last output), not
+    raised: the speed figures are another suite's business.
+    """
+    script = ROOT / "scripts" / "benchmark.py"
+    if not script.is_file():
+        return {"skipped": f"{script} not found"}
+    folder = cfg.out / "tables"
+    folder.mkdir(parents=True, exist_ok=True)
+    target = folder / "benchmark.json"
+    args = [sys.executable, str(script), "--out", str(target)] + (["--quick"] if cfg.quick else [])
+    try:
+        proc = subprocess.run(args, cwd=ROOT, capture_output=True, text=True, timeout=3600)
+    except (OSError, subprocess.SubprocessError) as err:
+        return {"skipped": f"scripts/benchmark.py could not run: {err}"}
+    if proc.returncode != 0 or not target.is_file():
+        tail = (proc.stderr or proc.stdout).strip().splitlines()[-3:]
+        return {"skipped": f"scripts/benchmark.py exited {proc.returncode}: {' | '.join(tail)}"}
+    report = json.loads(target.read_text())
+    command = "python scripts/benchmark.py" + (" --quick" if cfg.quick else "")
+    text = f"Command: `{command}` (run by `{cfg.command}`)\n\n" + speed_markdown(report)
+    (folder / "speed.md").write_text(text)
+    return {
+        "suites": [k for k in report if k not in ("machine", "started")],
+        "tables": {"speed": text},
+    }
+
+
 # --------------------------------------------------------------------- docs, driver
 _BLOCK = re.compile(
     r"(<!-- repro:(?P<name>[\w-]+) -->\n)(?P<body>.*?)(<!-- /repro:(?P=name) -->)", re.DOTALL
@@ -1695,6 +1786,28 @@ def fill_doc_blocks(path: Path, blocks: dict[str, str]) -> list[str]:
     new = _BLOCK.sub(repl, text)
     if new != text:
         Path(path).write_text(new)
+    return filled
+
+
+def fill_docs_from_tables(out: Path) -> dict[str, list[str]]:
+    """Refresh the ``repro:NAME`` blocks of ``out/REPRODUCTION.md`` and ``out/BENCHMARKS.md``
+    from the tables already written under ``out/tables`` (``NAME.md``), without running
+    anything.
+
+    Returns:
+        Per document, the names of the blocks that were filled.
+    """
+    out = Path(out)
+    blocks = {p.stem: p.read_text() for p in sorted((out / "tables").glob("*.md"))}
+    aliases = {"dwa_sec6_2": "dwa"}  # table file -> block name
+    for stem, name in aliases.items():
+        if stem in blocks:
+            blocks[name] = blocks[stem]
+    filled = {}
+    for doc_name in ("REPRODUCTION.md", "BENCHMARKS.md"):
+        path = out / doc_name
+        if path.is_file():
+            filled[doc_name] = fill_doc_blocks(path, blocks)
     return filled
 
 
@@ -1768,6 +1881,8 @@ def reproduce(cfg: ReproConfig) -> dict[str, Any]:
             _log(cfg, f"[reproduce] {name} done in {doc['elapsed_s'][name]} s")
         return res
 
+    if "speed" in cfg.parts:
+        doc["speed"] = part("speed", lambda: speed_benchmark(cfg))
     if "table1" in cfg.parts:
         doc["table1"] = part("table1", lambda: gradient_experiment(cfg))
     if "dwa" in cfg.parts:

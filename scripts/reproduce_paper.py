@@ -73,14 +73,27 @@ def build_parser() -> argparse.ArgumentParser:
         help="run only this part (repeatable; default: all)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    p.add_argument(
+        "--fill-docs",
+        action="store_true",
+        help="run nothing: refresh the repro blocks of OUT/REPRODUCTION.md and"
+        " OUT/BENCHMARKS.md from the tables already in OUT/tables",
+    )
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else [str(a) for a in argv]
     args = build_parser().parse_args(argv)
-    from planners.experiments import PARTS, ReproConfig, reproduce
+    from planners.experiments import PARTS, ReproConfig, fill_docs_from_tables, reproduce
 
+    if args.fill_docs:
+        if not (args.out / "tables").is_dir():
+            print(f"error: --fill-docs: no tables in {args.out / 'tables'}", file=sys.stderr)
+            return 2
+        for doc_name, names in fill_docs_from_tables(args.out).items():
+            print(f"refreshed {len(names)} block(s) of {args.out / doc_name}: {', '.join(names)}")
+        return 0
     if args.shared is not None and not args.shared.is_dir():
         print(
             f"note: --shared {args.shared} is not a folder; the Moving AI and BARN parts"

@@ -27,8 +27,10 @@ from planners.experiments import (
     barn_score,
     barn_world,
     fill_doc_blocks,
+    fill_docs_from_tables,
     markdown_table,
     movingai_quality,
+    speed_markdown,
 )
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -83,6 +85,15 @@ def test_quick_run_writes_every_table_and_figure(quick: Path) -> None:
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000, name
     doc = json.loads((quick / "results.json").read_text())
     assert doc["config"]["quick"] is True
+    # The speed part runs scripts/benchmark.py --quick; a failing suite is reported, not raised.
+    if "skipped" in doc["speed"]:
+        assert "benchmark.py" in doc["speed"]["skipped"]
+    else:
+        assert json.loads((quick / "tables" / "benchmark.json").read_text())["machine"]
+        assert (
+            "Command: `python scripts/benchmark.py --quick`"
+            in (quick / "tables" / "speed.md").read_text()
+        )
     assert set(doc["elapsed_s"]) >= {"table1", "dwa", "table3", "table4", "claims", "total"}
 
 
@@ -234,6 +245,47 @@ def test_fill_doc_blocks_replaces_only_named_blocks(tmp_path: Path) -> None:
         "intro\n<!-- repro:a -->\nnew a\n<!-- /repro:a -->\nmiddle\n"
         "<!-- repro:b -->\nold b\n<!-- /repro:b -->\nend\n"
     )
+
+
+def test_fill_docs_from_tables_uses_the_written_tables(quick: Path, tmp_path: Path) -> None:
+    (tmp_path / "tables").mkdir()
+    for name in ("table1", "dwa_sec6_2"):
+        text = (quick / "tables" / f"{name}.md").read_text()
+        (tmp_path / "tables" / f"{name}.md").write_text(text)
+    doc = tmp_path / "REPRODUCTION.md"
+    doc.write_text(
+        "<!-- repro:table1 -->\n<!-- /repro:table1 -->\n"
+        "<!-- repro:dwa -->\nx\n<!-- /repro:dwa -->\n"
+    )
+    assert fill_docs_from_tables(tmp_path) == {"REPRODUCTION.md": ["table1", "dwa"]}
+    text = doc.read_text()
+    assert "Table 1 (gradient experiment)" in text and "Section 6.2" in text
+    assert reproduce_paper.main(["--fill-docs", "--out", str(tmp_path)]) == 0
+
+
+def test_speed_markdown_lists_rates_times_and_targets() -> None:
+    report = {
+        "machine": {"python": "3.11", "processor": "x86_64"},
+        "started": "now",
+        "env": {
+            "unit": "steps/s",
+            "case": {"steps_per_s": 1234.5, "target": 1000, "meets_target": True, "note": "x"},
+        },
+        "planners": {
+            "maps": [
+                {"map": "m1", "planners": {"aco": {"time_s": {"median": 0.01, "best": 0.009}}}}
+            ],
+            "targets_summary": ["m1 aco time PASS"],
+        },
+        "fusion": {"skipped": "bench_fusion.py not available"},
+    }
+    text = speed_markdown(report)
+    assert "| `case/steps_per_s` | 1234 |" in text or "| `case/steps_per_s` | 1235 |" in text
+    assert "| `case/meets_target` | True |" in text
+    assert "`maps[m1]/planners/aco/time_s/median`" in text
+    assert "time_s/best" not in text  # only medians and means of a time
+    assert "- m1 aco time PASS" in text
+    assert "**fusion**: skipped (bench_fusion.py not available)." in text
 
 
 def test_small_helpers() -> None:
