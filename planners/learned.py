@@ -747,7 +747,9 @@ def train(
     argv: Sequence[str] | None = None,
 ) -> Path:
     """Train ``cfg.algo`` and save into ``out``: best_model.zip, last_model.zip, checkpoints/,
-    evaluations.npz, learning_curve.{csv,png}, tb/ (TensorBoard), config.yml, args.json.
+    evaluations.npz, learning_curve.{csv,png}, tb/ (TensorBoard), config.yml, args.json, and
+    for SAC last_model_replay_buffer.pkl (``resume`` loads ``<stem>_replay_buffer.pkl`` beside
+    the model when there is one).
 
     Args:
         cfg: the validated configuration (CLI overrides already applied).
@@ -768,7 +770,8 @@ def train(
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    (out / "learning_curve.csv").unlink(missing_ok=True) if resume is None else None
+    if resume is None:  # a resumed run appends to its learning curve
+        (out / "learning_curve.csv").unlink(missing_ok=True)
     (out / "config.yml").write_text(yaml.safe_dump(cfg.to_dict(), sort_keys=False))
     (out / "args.json").write_text(
         json.dumps(
@@ -834,6 +837,8 @@ def train(
         )
         last = out / "last_model.zip"
         model.save(str(last))
+        if hasattr(model, "save_replay_buffer"):  # off-policy: what --resume needs to go on
+            model.save_replay_buffer(str(out / "last_model_replay_buffer.pkl"))
         if not (out / MODEL_FILE).exists():  # no evaluation happened: last is the best we have
             model.save(str(out / MODEL_FILE))
         if (out / "learning_curve.csv").exists():
