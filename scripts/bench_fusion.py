@@ -1,0 +1,268 @@
+"""Fusion policies (global planner + DWA) in IndoorAGV-v0: speed and quality, as JSON.
+
+``python scripts/bench_fusion.py [--quick]`` (or ``scripts/benchmark.py --suite fusion``):
+wall time of full ``iacodwa`` episodes on ``paper_50x50`` (target <= 2 s) with a breakdown
+(global planning, DWA steps, env steps), and the quality of ``iacodwa`` and ``acodwa`` on
+``aco_classic_20x20`` and ``paper_50x50``.
+
+``python scripts/bench_fusion.py --tables [--seeds 3] [--generated 10] [--json FILE]``: the
+quality tables of docs/DWA.md ("Fusion"): success, collisions, executed length against the
+exact any-angle shortest path (planner ``visibility`` on the raw map, centre of the robot from
+start to goal), and turns, for every policy on every shipped map (``--seeds`` episodes each,
+random initial heading) and on ``--generated`` fresh maps of every generator family.
+
+Every episode is one ``gym.make`` + ``reset(seed)``; the reference is planned on the map and
+start / goal that ``reset`` returned. Lengths are metres, times seconds.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import gymnasium as gym  # noqa: E402
+
+import iacodwa_gym  # noqa: E402,F401  (registers the env)
+from iacodwa_gym.env import GENERATOR_FAMILIES  # noqa: E402
+from planners.policies import make_policy  # noqa: E402
+
+SHIPPED = (
+    "aco_classic_20x20",
+    "paper_50x50",
+    "paper_env2_20x20",
+    "indoor_lab",
+    "iqaco_map_base_20",
+    "iqaco_map_base_30",
+    "winsleo_improved_ant_20x20",
+)
+POLICIES = ("iacodwa", "acodwa", "astar-dwa", "theta-dwa", "dwa")
+TARGET_EPISODE_S = 2.0
+TARGET_LENGTH_RATIO = 1.08
+
+
+def reference_length(grid: Any, start: Any, goal: Any) -> tuple[float, str]:
+    """Exact any-angle shortest path length (``visibility``), Theta* if that finds none."""
+    from planners.registry import make_planner
+
+    for name in ("visibility", "theta"):
+        res = make_planner(name).plan(grid, start, goal)
+        if res.found:
+            return float(res.length), name
+    return math.nan, "none"
+
+
+def play(
+    policy: str,
+    env_kwargs: dict[str, Any],
+    seed: int,
+    policy_kwargs: dict[str, Any] | None = None,
+    reference: bool = True,
+    profile: bool = False,
+) -> dict[str, Any]:
+    """One episode; its metrics, the reference length and (``profile``) a time breakdown."""
+    env = gym.make("IndoorAGV-v0", **env_kwargs)
+    try:
+        obs, info = env.reset(seed=seed)
+        ref, ref_name = (
+            reference_length(info["grid"], info["start"], info["goal"])
+            if reference
+            else (math.nan, "")
+        )
+        pol = make_policy(policy, seed=seed, **(policy_kwargs or {}))
+        t_act = t_env = 0.0
+        t0 = time.perf_counter()
+        pol.reset(obs, info)
+        t_reset = time.perf_counter() - t0
+        while True:
+            t1 = time.perf_counter()
+            action, _ = pol.predict(obs, deterministic=True)
+            t2 = time.perf_counter()
+            obs, _, terminated, truncated, info = env.step(action)
+            pol.observe(info)
+            t3 = time.perf_counter()
+            t_act += t2 - t1
+            t_env += t3 - t2
+            if terminated or truncated:
+                break
+        wall = time.perf_counter() - t0
+        m = info["metrics"]
+        out = {
+            "policy": policy,
+            "seed": seed,
+            "success": bool(m["success"]),
+            "collision": bool(m["collision"]),
+            "reason": m["reason"],
+            "path_length": float(m["path_length"]),
+            "turns": int(m["turns"]),
+            "time_s": float(m["time_s"]),
+            "min_clearance": float(m["min_clearance"]),
+            "reference_length": ref,
+            "reference": ref_name,
+            "length_ratio": float(m["path_length"]) / ref if ref > 0 else math.nan,
+            "replans": int(getattr(pol, "replans", 0)),
+            "wall_time_s": wall,
+        }
+        if profile:
+            out["profile_s"] = {
+                "policy_reset": t_reset,
+                "policy_act": t_act,
+                "env_step": t_env,
+                "steps": int(m["steps"]),
+            }
+        return out
+    finally:
+        env.close()
+
+
+def summarise(episodes: list[dict[str, Any]]) -> dict[str, Any]:
+    """Success / collisions / length ratio / turns over a list of episodes of one policy."""
+    ok = [e for e in episodes if e["success"]]
+    ratios = np.array([e["length_ratio"] for e in ok], dtype=float)
+    turns = np.array([e["turns"] for e in ok], dtype=float)
+    return {
+        "episodes": len(episodes),
+        "successes": len(ok),
+        "collisions": sum(e["collision"] for e in episodes),
+        "ratio_mean": float(ratios.mean()) if len(ok) else math.nan,
+        "ratio_max": float(ratios.max()) if len(ok) else math.nan,
+        "within_8pct": int(np.sum(ratios <= TARGET_LENGTH_RATIO)),
+        "turns_mean": float(turns.mean()) if len(ok) else math.nan,
+        "wall_mean_s": float(np.mean([e["wall_time_s"] for e in episodes])),
+    }
+
+
+def quality(
+    policies: tuple[str, ...] = POLICIES,
+    maps: tuple[str, ...] = SHIPPED,
+    seeds: int = 3,
+    families: tuple[str, ...] = GENERATOR_FAMILIES,
+    generated: int = 10,
+    robot: str = "qbot2e",
+    progress: bool = False,
+) -> dict[str, Any]:
+    """Per (map or family, policy): a summary; plus every episode."""
+    cases: list[tuple[str, dict[str, Any], int]] = []
+    for name in maps:
+        cases += [(name, {"map": name, "robot": robot}, s) for s in range(seeds)]
+    for fam in families:
+        # Seeds 1000+: maps none of the tests use.
+        cases += [(fam, {"map": fam, "robot": robot}, 1000 + s) for s in range(generated)]
+    episodes: list[dict[str, Any]] = []
+    refs: dict[tuple[str, int], tuple[float, str]] = {}
+    for label, kwargs, seed in cases:
+        for pol in policies:
+            ep = play(pol, kwargs, seed, reference=(label, seed) not in refs)
+            if (label, seed) in refs:
+                ref, ref_name = refs[(label, seed)]
+                ep.update(reference_length=ref, reference=ref_name,
+                          length_ratio=ep["path_length"] / ref if ref > 0 else math.nan)
+            refs[(label, seed)] = (ep["reference_length"], ep["reference"])
+            ep["map"] = label
+            episodes.append(ep)
+            if progress:
+                print(f"{label} {seed} {pol}: {ep['reason']} {ep['path_length']:.2f} m"
+                      f" x{ep['length_ratio']:.3f} {ep['turns']} turns"
+                      f" {ep['wall_time_s']:.2f} s", file=sys.stderr, flush=True)
+    table: dict[str, dict[str, Any]] = {}
+    for label in list(maps) + list(families):
+        table[label] = {
+            pol: summarise([e for e in episodes if e["map"] == label and e["policy"] == pol])
+            for pol in policies
+        }
+    return {"robot": robot, "seeds": seeds, "generated": generated, "table": table,
+            "episodes": episodes}
+
+
+def markdown(result: dict[str, Any]) -> str:
+    """The quality table as Markdown (one row per map or family and policy)."""
+    lines = [
+        "| map | policy | success | collisions | length / exact (mean, max) | within 8% | turns |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for label, rows in result["table"].items():
+        for pol, r in rows.items():
+            ratio = (
+                "-" if r["successes"] == 0 else f"{r['ratio_mean']:.3f}, {r['ratio_max']:.3f}"
+            )
+            turns = "-" if r["successes"] == 0 else f"{r['turns_mean']:.1f}"
+            within = "-" if r["successes"] == 0 else f"{r['within_8pct']}/{r['successes']}"
+            lines.append(
+                f"| `{label}` | {pol} | {r['successes']}/{r['episodes']} | {r['collisions']} |"
+                f" {ratio} | {within} | {turns} |"
+            )
+    return "\n".join(lines)
+
+
+def speed(repeats: int = 3) -> dict[str, Any]:
+    """Full ``iacodwa`` episodes on ``paper_50x50`` (qbot2e), wall time and breakdown."""
+    play("iacodwa", {"map": "paper_50x50"}, 0, reference=False)  # warm-up (numba caches)
+    runs = [
+        play("iacodwa", {"map": "paper_50x50"}, s, reference=False, profile=True)
+        for s in range(repeats)
+    ]
+    walls = [r["wall_time_s"] for r in runs]
+    med = float(np.median(walls))
+    return {
+        "episodes": repeats,
+        "wall_time_s": [round(w, 3) for w in walls],
+        "median_wall_time_s": round(med, 3),
+        "target_s": TARGET_EPISODE_S,
+        "meets_target": med <= TARGET_EPISODE_S,
+        "breakdown_s": [
+            {k: (round(v, 4) if isinstance(v, float) else v) for k, v in r["profile_s"].items()}
+            for r in runs
+        ],
+        "success": [r["success"] for r in runs],
+    }
+
+
+def run(quick: bool = False) -> dict[str, Any]:
+    """Speed of a paper_50x50 episode, and quality on the two article-style maps."""
+    out: dict[str, Any] = {"episode_paper_50x50": speed(1 if quick else 3)}
+    q = quality(("iacodwa", "acodwa"), ("aco_classic_20x20", "paper_50x50"),
+                seeds=1 if quick else 3, families=(), generated=0)
+    out["quality"] = q["table"]
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--quick", action="store_true", help="fewer repetitions")
+    p.add_argument("--tables", action="store_true", help="the full quality tables")
+    p.add_argument("--seeds", type=int, default=3, help="episodes per shipped map")
+    p.add_argument("--generated", type=int, default=10, help="maps per generator family")
+    p.add_argument("--policy", action="append", help="policies (default: all five)")
+    p.add_argument("--map", action="append", help="shipped maps / families (default: all)")
+    p.add_argument("--robot", default="qbot2e")
+    p.add_argument("--json", type=Path, help="also write the JSON here")
+    p.add_argument("--progress", action="store_true", help="one line per episode on stderr")
+    args = p.parse_args(argv)
+    if args.tables:
+        chosen = args.map or list(SHIPPED) + list(GENERATOR_FAMILIES)
+        maps = tuple(m for m in chosen if m not in GENERATOR_FAMILIES)
+        fams = tuple(m for m in chosen if m in GENERATOR_FAMILIES)
+        result = quality(tuple(args.policy or POLICIES), maps, args.seeds, fams,
+                         args.generated, args.robot, args.progress)
+        result["markdown"] = markdown(result)
+        print(result["markdown"], file=sys.stderr)
+        text = json.dumps({k: v for k, v in result.items() if k != "episodes"}, indent=2)
+    else:
+        result = run(quick=args.quick)
+        text = json.dumps(result, indent=2)
+    print(text)
+    if args.json:
+        args.json.write_text(json.dumps(result, indent=2) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
