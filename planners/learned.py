@@ -811,8 +811,11 @@ def train(
         if resume is not None:
             model = cls.load(str(resume), env=env, device="cpu", tensorboard_log=str(out / "tb"))
             buffer = Path(resume).with_name(Path(resume).stem + "_replay_buffer.pkl")
-            if cfg.algo == "sac" and buffer.is_file():
-                model.load_replay_buffer(str(buffer))
+            if cfg.algo == "sac":
+                if buffer.is_file():
+                    model.load_replay_buffer(str(buffer))
+                else:  # an empty buffer: refill it before the updates start again
+                    model.learning_starts = model.num_timesteps + model.learning_starts
             model.set_random_seed(seed)
         else:
             kwargs = _algo_kwargs(cfg.hyperparams, "config")
