@@ -54,9 +54,7 @@ class MapMeta:
     licence: str = ""
     start: tuple[float, float] | None = None
     goal: tuple[float, float] | None = None
-    tasks: dict[str, tuple[tuple[float, float], tuple[float, float]]] = field(
-        default_factory=dict
-    )
+    tasks: dict[str, tuple[tuple[float, float], tuple[float, float]]] = field(default_factory=dict)
 
 
 @dataclass(frozen=True, eq=False)
@@ -162,17 +160,18 @@ class OccupancyGrid:
     def in_bounds(self, rc: Any) -> np.ndarray:
         """Whether cell indices lie inside the grid."""
         c = np.asarray(rc)
-        return (c[..., 0] >= 0) & (c[..., 0] < self.height) & (c[..., 1] >= 0) & (
-            c[..., 1] < self.width
+        return (
+            (c[..., 0] >= 0)
+            & (c[..., 0] < self.height)
+            & (c[..., 1] >= 0)
+            & (c[..., 1] < self.width)
         )
 
     def contains(self, xy: Any) -> np.ndarray:
         """Whether world points lie inside the map's bounds (boundary included)."""
         p = np.asarray(xy, dtype=float)
         xmin, ymin, xmax, ymax = self.bounds
-        return (p[..., 0] >= xmin) & (p[..., 0] <= xmax) & (p[..., 1] >= ymin) & (
-            p[..., 1] <= ymax
-        )
+        return (p[..., 0] >= xmin) & (p[..., 0] <= xmax) & (p[..., 1] >= ymin) & (p[..., 1] <= ymax)
 
     def is_blocked_cell(self, rc: Any) -> np.ndarray:
         """Whether cells are blocked; cells outside the grid are blocked."""
@@ -234,30 +233,54 @@ class OccupancyGrid:
         """Distance (metres) from world points to the nearest obstacle; negative inside one."""
         return self.distance_field(xy)
 
-    def line_of_sight(self, a: Any, b: Any) -> bool:
-        """Exact visibility between world points ``a`` and ``b``.
+    def line_of_sight(self, a: Any, b: Any, corner_cutting: bool = True) -> bool:
+        """Exact visibility between world points ``a`` and ``b`` (metres).
 
-        The segment is blocked iff it passes through the open interior of a blocked cell or
-        leaves the map; a segment that only grazes a blocked cell's edge or corner is clear.
+        The segment is blocked iff it passes through the interior of the union of the blocked
+        cells and the map's outside: a segment that only grazes a blocked cell's edge or
+        corner is clear; one running along the line between two blocked cells is not. With
+        ``corner_cutting=False`` it may also not pass through a grid vertex shared by two
+        diagonally touching blocked cells (a robot cannot squeeze through such a corner).
         """
-        ua, wa = self._grid_coords(a)
-        ub, wb = self._grid_coords(b)
-        return bool(_segment_clear(self.cells, ua, wa, ub, wb))
+        uw = self.grid_coords(np.array([a, b], dtype=float))
+        return bool(
+            segment_free_uw(self.cells, uw[0, 0], uw[0, 1], uw[1, 0], uw[1, 1], corner_cutting)
+        )
 
-    def line_of_sight_cells(self, a_rc: tuple[int, int], b_rc: tuple[int, int]) -> bool:
+    def line_of_sight_cells(
+        self, a_rc: tuple[int, int], b_rc: tuple[int, int], corner_cutting: bool = True
+    ) -> bool:
         """Visibility between the centres of two cells (see :meth:`line_of_sight`)."""
         return bool(
-            _segment_clear(
-                self.cells, a_rc[1] + 0.5, a_rc[0] + 0.5, b_rc[1] + 0.5, b_rc[0] + 0.5
+            segment_free_uw(
+                self.cells,
+                a_rc[1] + 0.5,
+                a_rc[0] + 0.5,
+                b_rc[1] + 0.5,
+                b_rc[0] + 0.5,
+                corner_cutting,
             )
         )
 
-    def _grid_coords(self, xy: Any) -> tuple[float, float]:
-        """(u, w): column coordinate and row coordinate from the top, in cells."""
-        x, y = (float(v) for v in xy)
-        u = (x - self.origin[0]) / self.resolution
-        w = self.height - (y - self.origin[1]) / self.resolution
-        return u, w
+    def polyline_free(self, points: Any, corner_cutting: bool = True) -> bool:
+        """Whether every segment of an (N, 2) polyline in metres passes :meth:`line_of_sight`."""
+        p = np.asarray(points, dtype=float)
+        if p.ndim != 2 or p.shape[1] != 2:
+            raise MapError(f"polyline_free: points must have shape (N, 2), got {p.shape}")
+        if len(p) == 0:
+            return True
+        uw = np.ascontiguousarray(self.grid_coords(p))
+        if len(p) == 1:
+            uw = np.vstack([uw, uw])
+        return bool(polyline_free_uw(self.cells, uw, corner_cutting))
+
+    def grid_coords(self, xy: Any) -> np.ndarray:
+        """Continuous grid coordinates (u, w) of world points: u along the columns, w along
+        the rows from the top, in cells; shape ``(..., 2)``."""
+        p = np.asarray(xy, dtype=float)
+        u = (p[..., 0] - self.origin[0]) / self.resolution
+        w = self.height - (p[..., 1] - self.origin[1]) / self.resolution
+        return np.stack([u, w], axis=-1)
 
     def neighbours(self, rc: tuple[int, int], corner_cutting: bool = False) -> np.ndarray:
         """Free 8-connected neighbours of a cell, shape (k, 2).
@@ -435,60 +458,70 @@ def _blocked(cells: np.ndarray, r: int, c: int) -> bool:
 
 
 @njit(cache=True)
-def _line_clear(cells: np.ndarray, k: int, lo: float, hi: float, vertical: bool) -> bool:
-    """A piece [lo, hi] of grid line k is clear unless both of its sides are blocked."""
-    j = int(math.floor(lo))
-    while j < hi - 1e-9:
-        if j + 1 > lo + 1e-9:  # the piece overlaps cell j along the line
-            if vertical:
-                both = _blocked(cells, j, k - 1) and _blocked(cells, j, k)
-            else:
-                both = _blocked(cells, k - 1, j) and _blocked(cells, k, j)
-            if both:
-                return False
-        j += 1
-    return True
+def _squeeze(cells: np.ndarray, ku: int, kw: int) -> bool:
+    """Whether grid vertex (ku, kw) joins two diagonally opposite blocked cells."""
+    nw = _blocked(cells, kw - 1, ku - 1)
+    ne = _blocked(cells, kw - 1, ku)
+    sw = _blocked(cells, kw, ku - 1)
+    se = _blocked(cells, kw, ku)
+    return (nw and se) or (ne and sw)
 
 
 @njit(cache=True)
-def _segment_clear(cells: np.ndarray, u0: float, w0: float, u1: float, w1: float) -> bool:
-    """Exact test in grid coordinates (u = column axis, w = row axis from the top).
+def _point_blocked(cells: np.ndarray, u: float, w: float, eps: float) -> bool:
+    """Whether a point lies inside the union of blocked cells: every cell whose closure
+    holds it is blocked."""
+    ku = int(round(u))
+    kw = int(round(w))
+    on_u = abs(u - ku) < eps
+    on_w = abs(w - kw) < eps
+    c0 = ku - 1 if on_u else int(math.floor(u))
+    c1 = ku if on_u else c0
+    r0 = kw - 1 if on_w else int(math.floor(w))
+    r1 = kw if on_w else r0
+    return (
+        _blocked(cells, r0, c0)
+        and _blocked(cells, r0, c1)
+        and _blocked(cells, r1, c0)
+        and _blocked(cells, r1, c1)
+    )
 
-    Walks the cells whose open interior the segment crosses: the parameter values where the
-    segment meets grid lines split it into pieces, each inside one cell; a piece lying on a
-    grid line touches no interior.
+
+@njit(cache=True)
+def segment_free_uw(
+    cells: np.ndarray, u0: float, w0: float, u1: float, w1: float, corner_cutting: bool
+) -> bool:
+    """Exact line of sight in grid coordinates (u = column axis, w = rows from the top).
+
+    The segment is split at its grid-line crossings into pieces, each inside one cell or lying
+    on one grid line; a piece inside a blocked cell, or on a line between two blocked cells,
+    blocks it; without corner cutting so does a grid vertex strictly inside the segment that
+    joins two diagonally touching blocked cells. Leaving the map's rectangle blocks it.
     """
     h, w = cells.shape
-    du = u1 - u0
-    dw = w1 - w0
     eps = 1e-9
-    # Outside the map's rectangle is blocked (touching its boundary is not).
     if min(u0, u1) < -eps or max(u0, u1) > w + eps or min(w0, w1) < -eps or max(w0, w1) > h + eps:
         return False
-    # Pieces along a grid line touch no interior.
-    # A segment along a grid line touches no cell interior, but it lies inside the union of
-    # blocked cells where the cells on both sides of the line are blocked.
-    if du == 0.0 and abs(u0 - round(u0)) < eps:
-        return _line_clear(cells, int(round(u0)), min(w0, w1), max(w0, w1), True)
-    if dw == 0.0 and abs(w0 - round(w0)) < eps:
-        return _line_clear(cells, int(round(w0)), min(u0, u1), max(u0, u1), False)
+    du = u1 - u0
+    dw = w1 - w0
     if du == 0.0 and dw == 0.0:
-        return not _blocked(cells, int(math.floor(w0)), int(math.floor(u0)))
-    # Next grid-line crossing parameters along each axis.
+        return not _point_blocked(cells, u0, w0, eps)
+    on_u_line = du == 0.0 and abs(u0 - round(u0)) < eps  # along the vertical line u = k
+    on_w_line = dw == 0.0 and abs(w0 - round(w0)) < eps  # along the horizontal line w = k
     if du > 0:
-        tu = (math.floor(u0) + 1 - u0) / du
+        tu = (math.floor(u0 + eps) + 1 - u0) / du
         step_tu = 1.0 / du
     elif du < 0:
-        tu = (math.ceil(u0) - 1 - u0) / du
+        tu = (math.ceil(u0 - eps) - 1 - u0) / du
         step_tu = -1.0 / du
     else:
         tu = 2.0
         step_tu = 2.0
     if dw > 0:
-        tw = (math.floor(w0) + 1 - w0) / dw
+        tw = (math.floor(w0 + eps) + 1 - w0) / dw
         step_tw = 1.0 / dw
     elif dw < 0:
-        tw = (math.ceil(w0) - 1 - w0) / dw
+        tw = (math.ceil(w0 - eps) - 1 - w0) / dw
         step_tw = -1.0 / dw
     else:
         tw = 2.0
@@ -498,15 +531,48 @@ def _segment_clear(cells: np.ndarray, u0: float, w0: float, u1: float, w1: float
         t_next = min(tu, tw, 1.0)
         if t_next - t > eps:
             tm = 0.5 * (t + t_next)
-            r = int(math.floor(w0 + tm * dw))
-            c = int(math.floor(u0 + tm * du))
-            if _blocked(cells, r, c):
+            um = u0 + tm * du
+            wm = w0 + tm * dw
+            if on_u_line:
+                k = int(round(u0))
+                r = int(math.floor(wm))
+                if _blocked(cells, r, k - 1) and _blocked(cells, r, k):
+                    return False
+            elif on_w_line:
+                k = int(round(w0))
+                c = int(math.floor(um))
+                if _blocked(cells, k - 1, c) and _blocked(cells, k, c):
+                    return False
+            elif _blocked(cells, int(math.floor(wm)), int(math.floor(um))):
                 return False
-        if tu <= t_next + eps:
+        hit_u = tu <= t_next + eps
+        hit_w = tw <= t_next + eps
+        if hit_u:
             tu += step_tu
-        if tw <= t_next + eps:
+        if hit_w:
             tw += step_tw
         t = t_next
+        if t >= 1.0 - eps:
+            break
+        # A grid vertex strictly inside the segment.
+        if not corner_cutting and (
+            (hit_u and hit_w) or (on_u_line and hit_w) or (on_w_line and hit_u)
+        ):
+            ku = int(round(u0 + t * du))
+            kw = int(round(w0 + t * dw))
+            if _squeeze(cells, ku, kw):
+                return False
+    return True
+
+
+@njit(cache=True)
+def polyline_free_uw(cells: np.ndarray, uw: np.ndarray, corner_cutting: bool) -> bool:
+    """:func:`segment_free_uw` for every segment of a polyline in grid coordinates."""
+    for i in range(uw.shape[0] - 1):
+        if not segment_free_uw(
+            cells, uw[i, 0], uw[i, 1], uw[i + 1, 0], uw[i + 1, 1], corner_cutting
+        ):
+            return False
     return True
 
 

@@ -20,8 +20,6 @@ _EXPORTS = {
     "VisibilityGraph": "planners.grid_search",
     "GridSearchConfig": "planners.grid_search",
     "VisibilityConfig": "planners.grid_search",
-    "segment_free": "planners.grid_search",
-    "polyline_free": "planners.grid_search",
     "ACOConfig": "planners.aco",
     "AntColonyPlanner": "planners.aco",
     "key_nodes": "planners.key_nodes",

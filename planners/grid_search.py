@@ -1,5 +1,5 @@
 """Grid search baselines: A* (8-connected), Theta* (any-angle) and the exact any-angle
-shortest path on a visibility graph, plus the line-of-sight test every planner here shares.
+shortest path on a visibility graph.
 
 All planners take an :class:`~iacodwa_gym.maps.OccupancyGrid` and a start and goal in metres,
 and return a :class:`~planners.base.PlanResult`; "no path" is a status, never an exception.
@@ -9,12 +9,10 @@ sqrt(2). Without corner cutting (the default) a diagonal move needs both orthogo
 cells free, as in the Moving AI benchmarks; with ``corner_cutting=True`` it needs only its two
 end cells free, as in the ACO literature's MATLAB codes.
 
-Line of sight (:func:`segment_free`) is exact: a segment is blocked iff it passes through the
-open interior of a blocked cell, runs along a grid line with blocked cells on both sides, or
-leaves the map. Touching a blocked cell's edge or corner is allowed. Without corner cutting a
-segment may also not pass through a grid vertex where two diagonally opposite cells are
-blocked (squeezing between two blocked cells that touch at a corner): that is the any-angle
-analogue of the forbidden diagonal move. With corner cutting such a squeeze is allowed.
+Line of sight is :meth:`OccupancyGrid.line_of_sight` (exact; numba kernel
+:func:`~iacodwa_gym.maps.segment_free_uw`). Without corner cutting a segment may not pass through
+a grid vertex where two diagonally opposite cells are blocked: the any-angle analogue of the
+forbidden diagonal move.
 """
 
 from __future__ import annotations
@@ -35,6 +33,7 @@ from iacodwa_gym.maps import (
     NEIGHBOUR_OFFSETS,
     OccupancyGrid,
     neighbour_mask,
+    segment_free_uw,
 )
 from iacodwa_gym.metrics import count_turns, path_length
 from planners.base import PlanResult, PlanStatus, validate_query
@@ -82,145 +81,6 @@ def check_number(
 def config_dict(config: Any) -> dict[str, Any]:
     """A planner config as a plain dict (JSON-ready)."""
     return {f.name: getattr(config, f.name) for f in fields(config)}
-
-
-# --------------------------------------------------------------------- line of sight
-@njit(cache=True)
-def _blocked(cells: np.ndarray, r: int, c: int) -> bool:
-    h, w = cells.shape
-    if r < 0 or r >= h or c < 0 or c >= w:
-        return True
-    return cells[r, c]
-
-
-@njit(cache=True)
-def _squeeze(cells: np.ndarray, ku: int, kw: int) -> bool:
-    """Whether grid vertex (ku, kw) joins two diagonally opposite blocked cells."""
-    nw = _blocked(cells, kw - 1, ku - 1)
-    ne = _blocked(cells, kw - 1, ku)
-    sw = _blocked(cells, kw, ku - 1)
-    se = _blocked(cells, kw, ku)
-    return (nw and se) or (ne and sw)
-
-
-@njit(cache=True)
-def _segment_free(
-    cells: np.ndarray, u0: float, w0: float, u1: float, w1: float, corner_cutting: bool
-) -> bool:
-    """Exact line of sight in grid coordinates (u = column axis, w = rows from the top).
-
-    The segment is split at its grid-line crossings into pieces, each inside one cell or lying
-    on one grid line; every piece and (without corner cutting) every grid vertex strictly
-    inside the segment is checked.
-    """
-    h, w = cells.shape
-    eps = 1e-9
-    if min(u0, u1) < -eps or max(u0, u1) > w + eps or min(w0, w1) < -eps or max(w0, w1) > h + eps:
-        return False
-    du = u1 - u0
-    dw = w1 - w0
-    if du == 0.0 and dw == 0.0:
-        if abs(u0 - round(u0)) < eps or abs(w0 - round(w0)) < eps:
-            return True  # a point on a grid line: touching is allowed
-        return not _blocked(cells, int(math.floor(w0)), int(math.floor(u0)))
-    on_u_line = du == 0.0 and abs(u0 - round(u0)) < eps  # along the vertical line u = k
-    on_w_line = dw == 0.0 and abs(w0 - round(w0)) < eps  # along the horizontal line w = k
-    if du > 0:
-        tu = (math.floor(u0 + eps) + 1 - u0) / du
-        step_tu = 1.0 / du
-    elif du < 0:
-        tu = (math.ceil(u0 - eps) - 1 - u0) / du
-        step_tu = -1.0 / du
-    else:
-        tu = 2.0
-        step_tu = 2.0
-    if dw > 0:
-        tw = (math.floor(w0 + eps) + 1 - w0) / dw
-        step_tw = 1.0 / dw
-    elif dw < 0:
-        tw = (math.ceil(w0 - eps) - 1 - w0) / dw
-        step_tw = -1.0 / dw
-    else:
-        tw = 2.0
-        step_tw = 2.0
-    t = 0.0
-    while t < 1.0 - eps:
-        t_next = min(tu, tw, 1.0)
-        if t_next - t > eps:
-            tm = 0.5 * (t + t_next)
-            um = u0 + tm * du
-            wm = w0 + tm * dw
-            if on_u_line:
-                k = int(round(u0))
-                r = int(math.floor(wm))
-                if _blocked(cells, r, k - 1) and _blocked(cells, r, k):
-                    return False
-            elif on_w_line:
-                k = int(round(w0))
-                c = int(math.floor(um))
-                if _blocked(cells, k - 1, c) and _blocked(cells, k, c):
-                    return False
-            elif _blocked(cells, int(math.floor(wm)), int(math.floor(um))):
-                return False
-        hit_u = tu <= t_next + eps
-        hit_w = tw <= t_next + eps
-        if hit_u:
-            tu += step_tu
-        if hit_w:
-            tw += step_tw
-        t = t_next
-        if t >= 1.0 - eps:
-            break
-        # A grid vertex strictly inside the segment.
-        if not corner_cutting and (
-            (hit_u and hit_w) or (on_u_line and hit_w) or (on_w_line and hit_u)
-        ):
-            ku = int(round(u0 + t * du))
-            kw = int(round(w0 + t * dw))
-            if _squeeze(cells, ku, kw):
-                return False
-    return True
-
-
-@njit(cache=True)
-def _polyline_free(cells: np.ndarray, uw: np.ndarray, corner_cutting: bool) -> bool:
-    for i in range(uw.shape[0] - 1):
-        if not _segment_free(cells, uw[i, 0], uw[i, 1], uw[i + 1, 0], uw[i + 1, 1], corner_cutting):
-            return False
-    return True
-
-
-def to_grid_coords(grid: OccupancyGrid, xy: Any) -> np.ndarray:
-    """World points (metres) to continuous grid coordinates (u = columns, w = rows from top)."""
-    p = np.asarray(xy, dtype=float)
-    u = (p[..., 0] - grid.origin[0]) / grid.resolution
-    w = grid.height - (p[..., 1] - grid.origin[1]) / grid.resolution
-    return np.stack([u, w], axis=-1)
-
-
-def segment_free(grid: OccupancyGrid, a: Any, b: Any, corner_cutting: bool = False) -> bool:
-    """Whether the segment between world points ``a`` and ``b`` (metres) is collision-free.
-
-    See the module docstring for the exact rule; it agrees with
-    ``grid.line_of_sight`` except that it also rejects segments running along a grid line
-    between two blocked cells and, without corner cutting, squeezes through a vertex shared
-    by two diagonally touching blocked cells.
-    """
-    uw = to_grid_coords(grid, np.array([a, b], dtype=float))
-    return bool(_segment_free(grid.cells, uw[0, 0], uw[0, 1], uw[1, 0], uw[1, 1], corner_cutting))
-
-
-def polyline_free(grid: OccupancyGrid, points: Any, corner_cutting: bool = False) -> bool:
-    """Whether every segment of a polyline in metres passes :func:`segment_free`."""
-    p = np.asarray(points, dtype=float)
-    if p.ndim != 2 or p.shape[1] != 2:
-        raise ValueError(f"points must have shape (N, 2), got {p.shape}")
-    if len(p) == 0:
-        return True
-    uw = np.ascontiguousarray(to_grid_coords(grid, p))
-    if len(p) == 1:
-        return bool(_segment_free(grid.cells, uw[0, 0], uw[0, 1], uw[0, 0], uw[0, 1], True))
-    return bool(_polyline_free(grid.cells, uw, corner_cutting))
 
 
 # --------------------------------------------------------------------- graph helpers
@@ -331,7 +191,7 @@ def _search(
             if (
                 any_angle
                 and p != u
-                and _segment_free(cells, pc + 0.5, pr + 0.5, vc + 0.5, vr + 0.5, corner_cutting)
+                and segment_free_uw(cells, pc + 0.5, pr + 0.5, vc + 0.5, vr + 0.5, corner_cutting)
             ):
                 ng = g[p] + math.sqrt((vr - pr) ** 2 + (vc - pc) ** 2)
                 np_ = p
@@ -566,7 +426,7 @@ def _visibility_edges(
     m = 0
     for i in range(n):
         for j in range(i + 1, n):
-            if _segment_free(
+            if segment_free_uw(
                 cells, nodes[i, 0], nodes[i, 1], nodes[j, 0], nodes[j, 1], corner_cutting
             ):
                 if m == cap:
@@ -587,7 +447,7 @@ def _visibility_edges(
 
 class VisibilityGraph:
     """Exact any-angle shortest path: Dijkstra on the visibility graph of the start, the goal
-    and the obstacles' convex corners (:func:`corner_vertices`), joined by :func:`segment_free`.
+    and the obstacles' convex corners (:func:`corner_vertices`), joined by exact line of sight.
 
     A reference for the other planners, not a fast one: it tests every pair of nodes,
     O(V^2) line-of-sight checks.
@@ -609,7 +469,7 @@ class VisibilityGraph:
         if failed is not None:
             return failed_result(failed, t0)
         s_pt, g_pt = pts
-        ends = to_grid_coords(grid, np.array([s_pt, g_pt]))
+        ends = grid.grid_coords(np.array([s_pt, g_pt]))
         nodes = np.ascontiguousarray(np.concatenate([ends, corner_vertices(grid.cells, cc)]))
         ii, jj, ww = _visibility_edges(grid.cells, nodes, cc)
         n = len(nodes)

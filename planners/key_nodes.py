@@ -3,7 +3,7 @@
 From the current key node P_s the path points P_{s+2}, P_{s+3}, ... are joined to P_s in turn;
 at the first P_i whose segment P_s P_i is not free, P_{i-1} becomes a key node and the new
 P_s. The start and the goal are always key nodes. Visibility is
-:func:`planners.grid_search.segment_free`: exact, and without corner cutting it also refuses
+:meth:`OccupancyGrid.line_of_sight`: exact, and without corner cutting it also refuses
 to squeeze between two blocked cells that touch at a corner, so key nodes never cut through an
 obstacle.
 """
@@ -18,13 +18,8 @@ from scipy import ndimage
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from iacodwa_gym.maps import OccupancyGrid
-from planners.grid_search import (
-    _segment_free,
-    _visibility_edges,
-    corner_vertices,
-    to_grid_coords,
-)
+from iacodwa_gym.maps import OccupancyGrid, segment_free_uw
+from planners.grid_search import _visibility_edges, corner_vertices
 
 
 @njit(cache=True)
@@ -36,7 +31,7 @@ def _greedy(cells: np.ndarray, uw: np.ndarray, corner_cutting: bool) -> np.ndarr
     s = 0
     i = 2
     while i < n:
-        if _segment_free(cells, uw[s, 0], uw[s, 1], uw[i, 0], uw[i, 1], corner_cutting):
+        if segment_free_uw(cells, uw[s, 0], uw[s, 1], uw[i, 0], uw[i, 1], corner_cutting):
             i += 1
             continue
         # Paper, Step 3: P_{i-1} is the key node. The new start is P_{i-1}, not P_i as
@@ -60,7 +55,7 @@ def key_node_indices(grid: OccupancyGrid, path: Any, corner_cutting: bool = Fals
         raise ValueError("key_nodes: path must be finite")
     if len(p) == 0:
         return np.zeros(0, dtype=np.int64)
-    uw = np.ascontiguousarray(to_grid_coords(grid, p))
+    uw = np.ascontiguousarray(grid.grid_coords(p))
     return _greedy(grid.cells, uw, bool(corner_cutting))
 
 
@@ -119,7 +114,7 @@ def taut_path(
         raise ValueError(f"taut_path: margin must be >= 0 cells, got {margin}")
     if len(p) < 3:
         return p.copy()
-    uw = to_grid_coords(grid, p)
+    uw = grid.grid_coords(p)
     h, w = grid.shape
     # Cells the path passes, sampled every quarter cell, dilated by the margin.
     seg = np.diff(uw, axis=0)

@@ -25,7 +25,7 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 from iacodwa_gym.maps import OccupancyGrid, load_map  # noqa: E402
-from planners.grid_search import polyline_free, read_scen  # noqa: E402
+from planners.grid_search import read_scen  # noqa: E402
 from planners.registry import make_planner  # noqa: E402
 
 MAPS = ("aco_classic_20x20", "paper_50x50")
@@ -43,12 +43,10 @@ SCENARIOS = (
 
 
 def collision_free(grid: OccupancyGrid, path: np.ndarray, corner_cutting: bool) -> bool:
-    """Exact segment test, the maps' own line of sight, and dense samples off grid lines."""
+    """Exact line of sight, and dense samples off grid lines."""
     if len(path) < 2:
         return True
-    if not polyline_free(grid, path, corner_cutting):
-        return False
-    if not all(grid.line_of_sight(p, q) for p, q in zip(path[:-1], path[1:], strict=True)):
+    if not grid.polyline_free(path, corner_cutting):
         return False
     dense = np.concatenate(
         [np.linspace(p, q, 64) for p, q in zip(path[:-1], path[1:], strict=True)]

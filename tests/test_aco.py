@@ -25,7 +25,6 @@ from planners.aco import (
     weight_schedule,
 )
 from planners.base import PlanStatus
-from planners.grid_search import polyline_free
 from planners.registry import make_planner, planner_names
 
 SHARED = Path(__file__).resolve().parents[1].parent / "shared"
@@ -213,7 +212,7 @@ def test_colony_paths_are_valid(name):
     assert steps.max() == 1 and (steps.sum(axis=1) >= 1).all()  # 8-connected moves
     assert len({tuple(c) for c in gp}) == len(gp)  # tabu: no cell twice
     assert not grid.cells[gp[:, 0], gp[:, 1]].any()
-    assert polyline_free(grid, res.path)
+    assert grid.polyline_free(res.path, False)
     # History: best so far, non-increasing; iterations_to_best where the final best appeared.
     h = res.history
     assert len(h) == FAST["iterations"] and (np.diff(h) <= 1e-12).all()
@@ -259,7 +258,7 @@ def test_dead_ends_backtrack_or_discard_and_walks_are_capped():
     res = make_planner("aco", seed=0, dead_end="discard", **FAST).plan(grid, s, g)
     assert res.status in (PlanStatus.FOUND, PlanStatus.NO_PATH)
     if res.found:
-        assert polyline_free(grid, res.path)
+        assert grid.polyline_free(res.path, False)
     t0 = time.perf_counter()
     res = make_planner("aco", seed=0, max_steps=5, **FAST).plan(grid, s, g)
     assert res.status is PlanStatus.NO_PATH and "no ant reached" in res.message
@@ -275,7 +274,7 @@ def test_select_key_nodes_and_taut_never_worse():
     taut = make_planner("iaco-taut", seed=3, turn_tolerance=0.0, **FAST).plan(grid, s, g)
     assert sel.length <= base.length + 1e-9
     assert taut.length <= sel.length + 1e-9
-    assert polyline_free(grid, taut.path)
+    assert grid.polyline_free(taut.path, False)
     assert np.array_equal(sel.history, base.history)  # same colony, other choice
     assert np.array_equal(taut.history, base.history)
     assert 1 <= taut.iterations_to_best <= FAST["iterations"]
@@ -290,7 +289,7 @@ def test_select_taut_turn_tolerance_trades_length_for_turns():
         tol = make_planner("iaco-taut", turn_tolerance=0.1, **kw).plan(grid, s, g)
         assert tol.turns <= short.turns
         assert short.length <= tol.length + 1e-9 <= 1.1 * short.length + 1e-9
-        assert polyline_free(grid, tol.path)
+        assert grid.polyline_free(tol.path, False)
         # key_nodes of a taut result are its bends, for the fusion's local planner.
         assert np.allclose(tol.key_nodes, tol.path)
 
@@ -361,7 +360,7 @@ def test_iaco_on_the_classic_map_beats_aco():
     assert min(r.length for r in iaco) < min(r.length for r in aco)
     assert min(r.turns for r in iaco) < min(r.turns for r in aco)
     for r in iaco:
-        assert polyline_free(grid, r.path)
+        assert grid.polyline_free(r.path, False)
         assert r.time_s < 5.0
 
 
@@ -385,7 +384,7 @@ def test_every_planner_on_edge_cases(name):
     assert planner.plan(grid, (1.5, 1.5), (-1.0, 1.5)).status is PlanStatus.INVALID_QUERY
     # A start on the map's top edge belongs to the top row.
     res = planner.plan(grid, (1.5, 6.0), (2.5, 0.5))
-    assert res.found and polyline_free(grid, res.path)
+    assert res.found and grid.polyline_free(res.path, False)
 
 
 @pytest.mark.parametrize("name", planner_names())
@@ -401,7 +400,7 @@ def test_every_planner_in_a_one_cell_corridor(name):
             grid, centre(grid, 1, 1), centre(grid, 5, 1)
         )
         assert res.found and res.corner_cutting is cc
-        assert polyline_free(grid, res.path, cc)
+        assert grid.polyline_free(res.path, cc)
         # Cutting a corridor corner turns twice by 45 degrees instead of once by 90.
         assert res.turns == 2 if not cc else res.turns in (2, 3, 4)
         assert res.length <= 16 + 1e-9

@@ -21,9 +21,7 @@ from planners.grid_search import (
     VisibilityGraph,
     corner_vertices,
     neighbour_table,
-    polyline_free,
     read_scen,
-    segment_free,
 )
 from planners.key_nodes import key_node_indices, key_nodes, taut_path
 from planners.registry import make_planner, planner_names, planner_params
@@ -59,32 +57,21 @@ def dijkstra_length(grid: OccupancyGrid, s: tuple, t: tuple, corner_cutting: boo
 
 
 # --------------------------------------------------------------------- line of sight
-def test_segment_free_agrees_with_maps_between_cell_centres():
-    rng = np.random.default_rng(0)
-    for _ in range(20):
-        grid = random_grid(rng, 12, 15, 0.3)
-        free = grid.free_cells()
-        for _ in range(40):
-            a, b = free[rng.integers(len(free), size=2)]
-            ours = segment_free(grid, centre(grid, *a), centre(grid, *b), corner_cutting=True)
-            assert ours == grid.line_of_sight_cells(tuple(a), tuple(b))
-
-
 def test_squeeze_between_diagonal_blocks_needs_corner_cutting():
     cells = np.zeros((4, 4), bool)
     cells[1, 2] = cells[2, 1] = True  # touch at the vertex (u=2, w=2)
     grid = OccupancyGrid(cells)
     a, b = centre(grid, 1, 1), centre(grid, 2, 2)
-    assert not segment_free(grid, a, b, corner_cutting=False)
-    assert segment_free(grid, a, b, corner_cutting=True)
+    assert not grid.line_of_sight(a, b, corner_cutting=False)
+    assert grid.line_of_sight(a, b, corner_cutting=True)
     assert grid.line_of_sight(a, b)  # the exact test alone lets it through
     # A longer segment through the same vertex.
-    assert not segment_free(grid, centre(grid, 0, 0), centre(grid, 3, 3), corner_cutting=False)
+    assert not grid.line_of_sight(centre(grid, 0, 0), centre(grid, 3, 3), corner_cutting=False)
     # Grazing a single corner is allowed.
     cells2 = np.zeros((4, 4), bool)
     cells2[1, 2] = True
     g2 = OccupancyGrid(cells2)
-    assert segment_free(g2, centre(g2, 1, 1), centre(g2, 2, 2), corner_cutting=False)
+    assert g2.line_of_sight(centre(g2, 1, 1), centre(g2, 2, 2), corner_cutting=False)
 
 
 def test_segment_along_grid_line_inside_a_wall_is_blocked():
@@ -92,12 +79,12 @@ def test_segment_along_grid_line_inside_a_wall_is_blocked():
     cells[1, 1] = cells[1, 2] = True  # a wall of two cells, row 1
     grid = OccupancyGrid(cells)
     # Along the vertical line x = 2 through the wall (between the two blocked cells).
-    assert not segment_free(grid, (2.0, 0.5), (2.0, 2.5))
+    assert not grid.line_of_sight((2.0, 0.5), (2.0, 2.5), corner_cutting=False)
     # Along the wall's top edge: one side free, allowed.
-    assert segment_free(grid, (0.5, 2.0), (3.5, 2.0))
+    assert grid.line_of_sight((0.5, 2.0), (3.5, 2.0), corner_cutting=False)
     # Leaving the map is blocked; running along its boundary is not.
-    assert not segment_free(grid, (0.5, 0.5), (-0.5, 0.5))
-    assert segment_free(grid, (0.0, 0.0), (0.0, 3.0))
+    assert not grid.line_of_sight((0.5, 0.5), (-0.5, 0.5), corner_cutting=False)
+    assert grid.line_of_sight((0.0, 0.0), (0.0, 3.0), corner_cutting=False)
 
 
 # --------------------------------------------------------------------- A*
@@ -118,7 +105,7 @@ def test_astar_is_optimal_on_random_grids(corner_cutting):
         assert res.length == pytest.approx(ref, abs=1e-9)
         steps = np.abs(np.diff(res.grid_path, axis=0))
         assert steps.max() == 1 and (steps.sum(axis=1) >= 1).all()
-        assert polyline_free(grid, res.path, corner_cutting)
+        assert grid.polyline_free(res.path, corner_cutting)
     assert checked >= 10
 
 
@@ -157,7 +144,7 @@ def test_theta_between_visibility_and_astar(corner_cutting):
         assert t.length <= a.length + 1e-9
         assert v.length <= t.length + 1e-9
         for res in (t, v):
-            assert polyline_free(grid, res.path, corner_cutting)
+            assert grid.polyline_free(res.path, corner_cutting)
             assert all(
                 grid.line_of_sight(p, q) for p, q in zip(res.path[:-1], res.path[1:], strict=True)
             )
@@ -267,7 +254,7 @@ def test_one_cell_corridor(name):
     else:
         assert res.length == pytest.approx(6 + 4 + 6, abs=1e-9)
     assert res.turns == 2
-    assert polyline_free(grid, res.path)
+    assert grid.polyline_free(res.path, False)
 
 
 # --------------------------------------------------------------------- key nodes
@@ -284,11 +271,11 @@ def test_key_nodes_never_cut_obstacles_and_never_lengthen(corner_cutting):
         idx = key_node_indices(grid, res.path, corner_cutting=corner_cutting)
         assert np.array_equal(keys, res.path[idx])
         assert idx[0] == 0 and idx[-1] == len(res.path) - 1 and (np.diff(idx) > 0).all()
-        assert polyline_free(grid, keys, corner_cutting)
+        assert grid.polyline_free(keys, corner_cutting)
         if not corner_cutting:
             # No key segment squeezes between diagonally touching blocked cells, which the
             # plain exact test alone would allow.
-            assert polyline_free(grid, keys, False)
+            assert grid.polyline_free(keys, False)
         dense = np.concatenate(
             [np.linspace(p, q, 50) for p, q in zip(keys[:-1], keys[1:], strict=True)]
         )
@@ -297,7 +284,7 @@ def test_key_nodes_never_cut_obstacles_and_never_lengthen(corner_cutting):
         length = np.hypot(*np.diff(keys, axis=0).T).sum()
         assert length <= res.length + 1e-9
         taut = taut_path(grid, keys, corner_cutting=corner_cutting)
-        assert polyline_free(grid, taut, corner_cutting)
+        assert grid.polyline_free(taut, corner_cutting)
         assert np.hypot(*np.diff(taut, axis=0).T).sum() <= length + 1e-9
 
 
