@@ -1,5 +1,5 @@
 IndoorAGV-v0:
-  n_timesteps: 700000
+  n_timesteps: 500000
   policy: MlpPolicy
   n_envs: 2
   vec_env: dummy
@@ -25,12 +25,12 @@ IndoorAGV-v0:
   curriculum:
     start: 0.5
     end: 1.0
-    fraction: 0.3
-  n_steps: 1024
+    fraction: 0.2
+  n_steps: 2048
   batch_size: 256
-  n_epochs: 10
-  learning_rate: 0.0003
-  gamma: 0.99
+  n_epochs: 5
+  learning_rate: lin_3.0e-4
+  gamma: 0.995
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
