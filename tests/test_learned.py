@@ -61,7 +61,7 @@ def test_shipped_model_loads_and_acts(algo):
     # deterministic, and the batched (VecEnv) call gives the same actions
     assert np.array_equal(policy.act(obs[3]), actions[3])
     batch, _ = policy.predict(np.stack(obs[:5]))
-    np.testing.assert_allclose(batch, actions[:5], atol=1e-6)
+    np.testing.assert_allclose(batch, actions[:5], atol=1e-5)  # batched matmul rounding
 
 
 def test_shipped_model_files_are_small_and_documented():
