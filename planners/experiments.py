@@ -48,6 +48,7 @@ __all__ = [
     "BARN_START",
     "DWA_VARIANTS",
     "FUSION_ROWS",
+    "IACODWA_PLANNER",
     "PAPER_CLAIMS",
     "PARTS",
     "ReproConfig",
@@ -61,6 +62,7 @@ __all__ = [
     "fusion_experiment",
     "gradient_experiment",
     "headline_claims",
+    "iacodwa_planner",
     "markdown_table",
     "movingai_quality",
     "reproduce",
@@ -127,12 +129,16 @@ TABLE1_ROWS: tuple[tuple[str, str], ...] = (
     ("Theta*", "theta"),
 )
 
+#: Stands for the global planner (and its parameters) of the ``iacodwa`` fusion preset.
+IACODWA_PLANNER = "<iacodwa planner>"
+
 #: Tables 3-4 rows: label, kind ("policy" played in the env or "planner": the global path
 #: scored with path_metrics), registry name, registry parameters.
 FUSION_ROWS: tuple[tuple[str, str, str, dict[str, Any]], ...] = (
     ("DWA", "policy", "dwa", {}),
     ("ACO", "planner", "aco", {}),
-    ("IACO (global path)", "planner", "iaco", {"R": 0.5}),
+    # The global planner of the iacodwa preset (planners/fusion.py), whatever it is.
+    ("IACO (global path)", "planner", IACODWA_PLANNER, {}),
     ("ACO-DWA ([35] stand-in)", "policy", "acodwa", {}),
     ("IACO-DWA", "policy", "iacodwa", {}),
     ("A*-DWA", "policy", "astar-dwa", {}),
@@ -154,7 +160,15 @@ DWA_TASKS: dict[str, str] = {
 }
 
 GOAL_TOLERANCE = 0.05  # metres: Section 6.2, "less than 0.05 m"
-IACO_FUSION_PARAMS: dict[str, Any] = {"R": 0.5}  # Section 6.3.1: R is 0.5
+
+
+def iacodwa_planner() -> tuple[str, dict[str, Any]]:
+    """The registry name and parameters of the ``iacodwa`` preset's global planner."""
+    from planners.fusion import PRESETS
+
+    preset = PRESETS["iacodwa"]
+    return str(preset.planner), dict(preset.planner_params)
+
 
 # BARN (shared/benchmarks/barn/README.md).
 BARN_RES = 0.15  # metres per cell
@@ -622,11 +636,13 @@ def _dwa_run(item: tuple[str, str, int, int, float | None]) -> dict[str, Any]:
 def _iaco_key_nodes(
     grid: OccupancyGrid, start: Any, goal: Any, seed: int, radius: float
 ) -> np.ndarray | None:
-    """Key nodes of an IACO path (R = 0.5), planned on the map inflated by ``radius`` as the
-    fusion policy does (the raw map if inflation disconnects the task)."""
+    """Key nodes of the iacodwa preset's global path (IACO, R = 0.5), planned on the map
+    inflated by ``radius`` as the fusion policy does (the raw map if inflation disconnects
+    the task)."""
     from planners.registry import make_planner
 
-    planner = make_planner("iaco", seed=seed, **IACO_FUSION_PARAMS)
+    name, params = iacodwa_planner()
+    planner = make_planner(name, seed=seed, **params)
     for g in (grid.inflate(radius), grid):
         res = planner.plan(g, start, goal)
         if res.found:
@@ -948,6 +964,10 @@ def fusion_experiment(cfg: ReproConfig, table: str) -> dict[str, Any]:
         raise ValueError(f"fusion_experiment: table must be 'table3' or 'table4', got {table!r}")
     grid = load_map(map_name)
     start, goal = _task(grid, task)
+    spec_rows = [
+        (label, kind, *(iacodwa_planner() if name == IACODWA_PLANNER else (name, params)))
+        for label, kind, name, params in FUSION_ROWS
+    ]
     robot = get_preset("paper")
     n = cfg.n_runs(20, 2)
     env_kwargs = {
@@ -959,13 +979,13 @@ def fusion_experiment(cfg: ReproConfig, table: str) -> dict[str, Any]:
     }
     specs = [
         EpisodeSpec(name, cfg.seed + i, env_kwargs, dict(params), record_trajectory=True)
-        for _, kind, name, params in FUSION_ROWS
+        for _, kind, name, params in spec_rows
         if kind == "policy"
         for i in range(n)
     ]
     episodes = evaluate(specs, workers=cfg.workers)
     by_label: dict[str, list[dict[str, Any]]] = {}
-    for label, kind, name, params in FUSION_ROWS:
+    for label, kind, name, params in spec_rows:
         if kind == "policy":
             by_label[label] = [e for e in episodes if e["policy"] == name]
         else:
@@ -975,13 +995,14 @@ def fusion_experiment(cfg: ReproConfig, table: str) -> dict[str, Any]:
     rows = {label: _summarise_rows(eps) for label, eps in by_label.items()}
     md_rows, csv_rows, run_rows = [], [], []
     deg = 180.0 / math.pi
-    for label, kind, name, _ in FUSION_ROWS:
+    for label, kind, name, params in spec_rows:
         r = rows[label]
+        shown = f"`{name}`" + "".join(f" {k}={v}" for k, v in params.items())
         scale = deg
         md_rows.append(
             [
                 label,
-                f"`{name}`" + (" (path)" if kind == "planner" else ""),
+                shown + (" (path)" if kind == "planner" else ""),
                 f"{r['reached']}/{r['runs']}",
                 "-" if kind == "planner" else str(r["collisions"]),
                 _fmt(r["path_length"]["best"], ".2f"),
@@ -1217,11 +1238,16 @@ def _pct(value: float | None) -> str:
 
 
 # --------------------------------------------------------------------- Moving AI
-def _octile_length(cells: np.ndarray) -> float:
-    if len(cells) < 2:
-        return 0.0
-    d = np.abs(np.diff(np.asarray(cells, dtype=float), axis=0))
-    return float(np.sum(np.where(d.sum(axis=1) == 2, math.sqrt(2.0), d.sum(axis=1))))
+def _octile_length(cells: np.ndarray) -> float | None:
+    """Length of an 8-connected cell path in cells (None if a step is not one grid move,
+    e.g. the sparse vertices Theta* reports)."""
+    c = np.asarray(cells, dtype=float)
+    if len(c) < 2:
+        return 0.0 if len(c) else None
+    d = np.abs(np.diff(c, axis=0))
+    if (d.max(axis=1) > 1).any() or (d.sum(axis=1) == 0).any():
+        return None
+    return float(np.sum(np.where(d.sum(axis=1) == 2, math.sqrt(2.0), 1.0)))
 
 
 def _movingai_task(item: tuple[str, str, str, list[int], int]) -> dict[str, Any]:
@@ -1249,8 +1275,9 @@ def _movingai_task(item: tuple[str, str, str, list[int], int]) -> dict[str, Any]
         }
         if res.found and sc.optimal_length > 0:
             rec["ratio"] = float(res.length) / grid.resolution / sc.optimal_length
-            if len(res.grid_path):
-                rec["grid_ratio"] = _octile_length(res.grid_path) / sc.optimal_length
+            grid_len = _octile_length(res.grid_path) if len(res.grid_path) else None
+            if grid_len is not None:
+                rec["grid_ratio"] = grid_len / sc.optimal_length
         records.append(rec)
     return {"map": Path(map_path).stem, "planner": planner_name, "records": records}
 
@@ -1357,7 +1384,8 @@ def movingai_quality(cfg: ReproConfig) -> dict[str, Any]:
         f"Moving AI: {k} scenario lines per map, evenly spaced through the `.scen` file"
         " (`random-1` for the MAPF maps); ratio = returned path length / the file's optimal"
         " length (8-connected, no corner cutting); grid ratio = the raw grid path's octile"
-        " length / optimal (grid planners; `optimal` counts ratios within 1e-6 of 1)."
+        " length / optimal, for planners that report an 8-connected grid path (A*, the ant"
+        " colonies; `optimal` counts grid ratios within 1e-6 of 1)."
         " Any-angle outputs (Theta*, visibility graph, IACO's key-node path) can be shorter"
         " than the octile optimum, so a ratio below 1 is expected for them."
         f" ACO/IACO only on maps of at most {ACO_MAX_CELLS} cells; visibility graph up to"

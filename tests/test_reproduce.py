@@ -22,6 +22,7 @@ from planners.experiments import (
     TABLE1_ROWS,
     ReproConfig,
     _dwa_run,
+    _octile_length,
     _stats,
     barn_quality,
     barn_score,
@@ -286,6 +287,12 @@ def test_speed_markdown_lists_rates_times_and_targets() -> None:
     assert "time_s/best" not in text  # only medians and means of a time
     assert "- m1 aco time PASS" in text
     assert "**fusion**: skipped (bench_fusion.py not available)." in text
+
+
+def test_octile_length_only_for_8_connected_paths() -> None:
+    assert _octile_length(np.array([[0, 0], [1, 1], [1, 2]])) == pytest.approx(math.sqrt(2) + 1)
+    assert _octile_length(np.array([[0, 0], [3, 1]])) is None  # Theta*'s sparse vertices
+    assert _octile_length(np.array([[0, 0], [0, 0]])) is None
 
 
 def test_small_helpers() -> None:
