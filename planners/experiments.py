@@ -1502,6 +1502,8 @@ def barn_quality(cfg: ReproConfig) -> dict[str, Any]:
         ids, policies = ids[:2], ("dwa", "iacodwa")
     else:
         policies = ("dwa", "idwa", "acodwa", "iacodwa", "astar-dwa", "theta-dwa")
+        # The shipped learned baselines (planners/learned.py), where their models exist.
+        policies += tuple(a for a in ("ppo", "sac") if (ROOT / "models" / a).is_dir())
     robot = get_preset("qbot2e")
     worlds = {i: barn_world(folder, i) for i in ids}
     dt = robot.dt
@@ -1596,7 +1598,8 @@ def barn_quality(cfg: ReproConfig) -> dict[str, Any]:
         " success x t_opt / clip(t, 2 t_opt, 8 t_opt) (at most 0.5), t_opt = reference path"
         f" length (start -> path_N -> goal) / {robot.v_max:g} m/s (the robot's maximum"
         ' speed); "score at 2 m/s" uses the challenge\'s 2 m/s instead. Policies see'
-        f" the map (obstacles from its distance field). Seed {cfg.seed}."
+        " the map (obstacles from its distance field); `ppo`/`sac` are the shipped learned"
+        f" models (models/), which see only their observation. Seed {cfg.seed}."
     )
     tables = {
         "barn": _write_table(
