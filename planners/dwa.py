@@ -64,6 +64,7 @@ __all__ = [
 ]
 
 _MAX_ROLLOUTS = 100_000  # a window larger than this is a configuration mistake
+_SAFETY_REFERENCES = ("body", "centre")
 
 
 # --------------------------------------------------------------------------- configuration
@@ -97,6 +98,10 @@ class DWAConfig:
             grid simulations do.
         pass_radius: an intermediate key node counts as passed within this distance, metres
             (not in the article; see ``DWAPlanner.step``'s ``next_goal``).
+        safety_reference: where the distance of Eq. (24) is measured from: "body" (the body's
+            clearance, centre distance minus ``robot_radius``) or "centre" (the robot's centre,
+            the article's point robot on a grid, for which R = sqrt(2)/4 L). Admissibility
+            (Eq. 21) always uses the body.
     """
 
     improved: bool = False
@@ -118,6 +123,7 @@ class DWAConfig:
     safety_distance: float = 0.35
     robot_radius: float = 0.0
     pass_radius: float = 0.5
+    safety_reference: str = "body"
 
     def __post_init__(self) -> None:
         if self.dec_v is None:
@@ -129,6 +135,13 @@ class DWAConfig:
                 if not isinstance(self.improved, (bool, np.bool_)):
                     raise ValueError(f"DWAConfig.improved must be a bool, got {self.improved!r}")
                 object.__setattr__(self, "improved", bool(self.improved))
+                continue
+            if f.name == "safety_reference":
+                if self.safety_reference not in _SAFETY_REFERENCES:
+                    raise ValueError(
+                        f"DWAConfig.safety_reference must be one of {_SAFETY_REFERENCES},"
+                        f" got {self.safety_reference!r}"
+                    )
                 continue
             value = getattr(self, f.name)
             if isinstance(value, bool) or not isinstance(value, (int, float, np.floating)):
@@ -661,6 +674,8 @@ class DWAPlanner:
         scan_points: Any | None = None,
         next_goal: Any | None = None,
         route: Any | None = None,
+        eval_time: float | None = None,
+        v_limit: float | None = None,
     ) -> DWADecision:
         """Choose (v, omega) for the next ``dt``.
 
@@ -678,6 +693,13 @@ class DWAPlanner:
             route: (K, 2) key nodes of the global path, start and goal included; only its
                 length is used (n of Eq. 25). None: no global path (n = 2), so the key-node
                 term is constant.
+            eval_time: seconds into the rollouts at which the evaluation terms (heading,
+                obstacle distance, sgdist) are read, instead of the end of the forecast period
+                (None: the end). Rounded to whole steps of ``dt``, at least one, at most the
+                forecast period. Admissibility (Eq. 21) still covers the whole period.
+            v_limit: an upper speed limit for this step, m/s (None: none). It lowers the top
+                of the window of Eq. (20) (never below what braking allows), e.g. to slow
+                down before a sharp turn.
 
         Returns:
             The decision; ``status`` says whether any velocity was admissible.
@@ -696,19 +718,33 @@ class DWAPlanner:
             raise ValueError("DWAPlanner.step: no obstacles: give the planner a grid or pass"
                              " scan_points")
 
-        samples = sample_window(dynamic_window(vel, cfg), cfg)
-        traj = rollout(pose_a, samples, cfg.dt, cfg.n_steps)
+        n_steps = cfg.n_steps
+        k_eval = n_steps
+        if eval_time is not None:
+            if not (math.isfinite(eval_time) and eval_time > 0):
+                raise ValueError(f"eval_time must be a positive number, got {eval_time!r}")
+            k_eval = min(n_steps, max(1, int(round(eval_time / cfg.dt))))
+        window = dynamic_window(vel, cfg)
+        if v_limit is not None:
+            if not (math.isfinite(v_limit) and v_limit >= 0):
+                raise ValueError(f"v_limit must be a number >= 0, got {v_limit!r}")
+            window = (window[0], max(window[0], min(window[1], v_limit)), window[2], window[3])
+        samples = sample_window(window, cfg)
+        traj = rollout(pose_a, samples, cfg.dt, n_steps)
         if scan_points is not None:
             clear = clearance_from_scan(_as_scan(scan_points), traj[:, :, :2], cfg.robot_radius)
         else:
             clear = clearance_from_grid(self.grid, traj[:, :, :2], cfg.robot_radius)
         mask = admissible(samples, clear, cfg)
 
-        heading = heading_term(traj, g, ng, cfg.pass_radius)
-        end_c = clear[:, -1]
+        ev = traj if k_eval == n_steps else traj[:, : k_eval + 1]
+        heading = heading_term(ev, g, ng, cfg.pass_radius)
+        end_c = clear[:, k_eval]
         if cfg.improved:
+            if cfg.safety_reference == "centre":
+                end_c = end_c + cfg.robot_radius
             obstacle = improved_obstacle_term(end_c, cfg.safety_distance)
-            key = key_node_term(traj, g, n_kn, ng, cfg.pass_radius)
+            key = key_node_term(ev, g, n_kn, ng, cfg.pass_radius)
         else:
             obstacle = obstacle_term(end_c)
             key = np.zeros(samples.shape[0])
@@ -722,7 +758,7 @@ class DWAPlanner:
                 traj[best].copy(), count, samples, mask, scores, terms, best, traj,
             )
         v_cmd, w_cmd = _fallback(pose_a, vel, g, cfg)
-        fb = rollout(pose_a, np.array([[v_cmd, w_cmd]]), cfg.dt, cfg.n_steps)[0]
+        fb = rollout(pose_a, np.array([[v_cmd, w_cmd]]), cfg.dt, n_steps)[0]
         return DWADecision(
             v_cmd, w_cmd, DWAStatus.NO_ADMISSIBLE, fb, 0, samples, mask, scores, terms, -1, traj
         )

@@ -2,16 +2,32 @@
 
 Steps 1-7 of Section 5: plan a global path with key nodes (Step 2); take the key nodes one by
 one as local sub-goals (Step 3); run the (improved) DWA towards the current one (Steps 4-5);
-move on to the next key node once within ``switch_radius`` of it (Step 6); stop at the goal
+move on to the next key node once the current one is reached (Step 6); stop at the goal
 (Step 7, the env ends the episode).
 
-Two things the paper does not say, chosen here (see docs/DWA.md, "Fusion"):
+What the paper leaves open, chosen here (each switchable in :class:`FusionConfig`; the
+reasons and measurements are in docs/DWA.md, "Fusion"):
 
-* Global planning runs on the map inflated by the robot's radius, so the path leaves room for
-  the body; if the inflated map disconnects start and goal, the raw map is used.
-* Stuck recovery: if the remaining route length has not dropped by ``progress_epsilon`` for
+* **Body clearance of the route** (``route_clearance``). Key nodes of an any-angle path sit on
+  obstacle corners, those of a grid path at cell centres next to walls. Each interior key node
+  is pushed up the map's distance field until the robot's body would clear the obstacles by
+  ``route_clearance`` (or a local maximum of clearance is reached, e.g. a corridor's centre
+  line), and a point is inserted where a straight segment between key nodes comes closer. If
+  the planner finds no path on the map inflated by the robot's radius, the raw map is used.
+* **Switching** (``advance``). "radius": the next key node becomes the sub-goal within
+  ``switch_radius`` of the current one (Step 6 as written). "sight": also as soon as the next
+  key node is in clear sight (the straight line to it keeps the body ``sight_clearance`` away
+  from obstacles) and the current one is within ``sight_radius``: the robot has rounded the
+  corner and the current key node no longer guides it.
+* **Forecast period** (``horizon``). "fixed": the DWA's ``predict_time`` (Table 2: 3 s).
+  "adaptive": the time to reach the sub-goal at top speed, clipped to
+  [``min_eval_time``, ``predict_time``], so that the heading term of Eqs. (23)/(26), taken at
+  the rollout's end, is measured near the sub-goal rather than metres beyond it (at 0.7 m/s a
+  3 s rollout is 2.1 m long, key nodes are 1-3 m apart). The braking condition of Eq. (21)
+  still holds over the shorter period, so safety is unchanged.
+* **Stuck recovery**: if the remaining route length has not dropped by ``progress_epsilon`` for
   ``stuck_time`` seconds, or the DWA finds no admissible velocity for ``stuck_steps`` steps in
-  a row, the global path is re-planned from the robot's current cell (at most
+  a row, the global path is re-planned from the robot's current position (at most
   ``max_replans`` times). Pure DWA (no global planner) never re-plans: its failure modes are
   what the paper's Section 6.2 shows.
 """
@@ -28,6 +44,10 @@ import numpy as np
 from iacodwa_gym.maps import OccupancyGrid
 from planners.dwa import DWAConfig, DWAPlanner
 from planners.policies import Policy
+
+_HORIZONS = ("fixed", "adaptive")
+_ADVANCES = ("radius", "sight")
+_SAMPLE_STEP = 0.05  # metres between clearance samples along a route segment
 
 
 @dataclass(frozen=True)
@@ -48,6 +68,22 @@ class FusionConfig:
         max_replans: re-plans allowed per episode.
         obstacles: "map" (the map's distance field, the paper's setting) or "scan" (the lidar
             hit points: ``info["scan_points"]`` where ``info["scan_hit"]``).
+        route_clearance: metres of body clearance the route is pushed to (0: the planner's
+            key nodes unchanged).
+        advance: "radius" or "sight" (see the module docstring).
+        sight_radius: metres: with ``advance="sight"``, how near the current key node the
+            robot must be before a clear sight of the next one switches to it.
+        sight_clearance: metres of body clearance a sight line needs.
+        horizon: "fixed" or "adaptive" forecast period (see the module docstring).
+        min_eval_time: seconds, the earliest adaptive evaluation time.
+        corner_tolerance: metres; > 0 slows the robot before a sharp turn at the sub-goal,
+            so that a circular turn at ``corner_turn_rate * omega_max`` would pass within this
+            distance of the key node (0: off).
+        corner_turn_rate: fraction of the robot's top turn rate a corner is planned with.
+        safety_reference: "body" or "centre": where Eq. (24)'s R is measured from (the
+            DWA's ``safety_reference``).
+        body_margin: metres added to the robot's radius in the DWA (its ``robot_radius``), for
+            the mismatch between the rollouts of Eq. (18) and the simulated body.
     """
 
     planner: str | None = "iaco"
@@ -61,6 +97,18 @@ class FusionConfig:
     stuck_steps: int = 10
     max_replans: int = 5
     obstacles: str = "map"
+    route_clearance: float = 0.0
+    advance: str = "radius"
+    sight_radius: float = 1.5
+    sight_clearance: float = 0.05
+    horizon: str = "fixed"
+    min_eval_time: float = 0.5
+    corner_tolerance: float = 0.0
+    corner_turn_rate: float = 0.5
+    safety_reference: str = "body"
+    body_margin: float = 0.03
+    turn_eval: bool = True
+    turn_rate_cap: float | None = None
 
     def __post_init__(self) -> None:
         if self.route not in ("key_nodes", "corners"):
@@ -71,24 +119,61 @@ class FusionConfig:
             raise ValueError(
                 f"FusionConfig.obstacles must be 'map' or 'scan', got {self.obstacles!r}"
             )
-        for name in ("switch_radius", "stuck_time", "progress_epsilon"):
+        if self.horizon not in _HORIZONS:
+            raise ValueError(
+                f"FusionConfig.horizon must be one of {_HORIZONS}, got {self.horizon!r}"
+            )
+        if self.advance not in _ADVANCES:
+            raise ValueError(
+                f"FusionConfig.advance must be one of {_ADVANCES}, got {self.advance!r}"
+            )
+        for name in ("switch_radius", "stuck_time", "progress_epsilon", "sight_radius",
+                     "min_eval_time"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise ValueError(f"FusionConfig.{name} must be a positive number, got {value!r}")
+        if self.safety_reference not in ("body", "centre"):
+            raise ValueError(
+                "FusionConfig.safety_reference must be 'body' or 'centre',"
+                f" got {self.safety_reference!r}"
+            )
+        if not (isinstance(self.corner_turn_rate, (int, float)) and 0 < self.corner_turn_rate <= 1):
+            raise ValueError(
+                f"FusionConfig.corner_turn_rate must lie in (0, 1], got {self.corner_turn_rate!r}"
+            )
+        for name in ("route_clearance", "sight_clearance", "corner_tolerance", "body_margin"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+                raise ValueError(f"FusionConfig.{name} must be a number >= 0, got {value!r}")
         for name in ("stuck_steps", "max_replans"):
             value = getattr(self, name)
             if not isinstance(value, int) or value < 0:
                 raise ValueError(f"FusionConfig.{name} must be an integer >= 0, got {value!r}")
 
 
+# The tracking refinements shared by every fusion preset (docs/DWA.md, "Fusion"); the presets
+# differ only in the global planner and in Eq. (23) vs Eq. (26).
+_TRACKING: dict[str, Any] = {
+    "route_clearance": 0.1,
+    "advance": "sight",
+    "horizon": "adaptive",
+    "corner_tolerance": 0.15,
+    "corner_turn_rate": 0.7,
+    "turn_rate_cap": math.radians(90.0),
+    "safety_reference": "centre",
+}
+
 PRESETS: dict[str, FusionConfig] = {
     "dwa": FusionConfig(planner=None, improved_dwa=False),
     "idwa": FusionConfig(planner=None, improved_dwa=True),
-    # R = 0.5: the paper's fusion experiments (Section 6.3.1).
-    "iacodwa": FusionConfig(planner="iaco", planner_params={"R": 0.5}, improved_dwa=True),
-    "acodwa": FusionConfig(planner="aco", improved_dwa=False, route="corners"),
-    "astar-dwa": FusionConfig(planner="astar-key", improved_dwa=True),
-    "theta-dwa": FusionConfig(planner="theta", improved_dwa=True, route="corners"),
+    # IACO with the refinements of docs/PLANNERS.md ("iaco-fusion") and R = 0.5, the paper's
+    # fusion experiments (Section 6.3.1).
+    "iacodwa": FusionConfig(
+        planner="iaco-fusion", planner_params={"R": 0.5}, improved_dwa=True, **_TRACKING
+    ),
+    "acodwa": FusionConfig(planner="aco", improved_dwa=False, route="corners", **_TRACKING),
+    "astar-dwa": FusionConfig(planner="astar-key", improved_dwa=True, **_TRACKING),
+    "theta-dwa": FusionConfig(planner="theta", improved_dwa=True, route="corners", **_TRACKING),
 }
 
 
@@ -118,6 +203,164 @@ def polyline_corners(path: np.ndarray) -> np.ndarray:
     return p[keep]
 
 
+# --------------------------------------------------------------------------- route clearance
+def _gradient(grid: OccupancyGrid, p: np.ndarray, h: float = 0.02) -> np.ndarray:
+    """Central-difference gradient of the map's distance field at points (N, 2)."""
+    ex = np.array([h, 0.0])
+    ey = np.array([0.0, h])
+    f = grid.distance_field
+    gx = f(p + ex) - f(p - ex)
+    gy = f(p + ey) - f(p - ey)
+    return np.stack([gx, gy], axis=-1) / (2.0 * h)
+
+
+def push_clear(
+    grid: OccupancyGrid, point: Any, clearance: float, step: float = 0.05, iters: int = 60
+) -> np.ndarray:
+    """Move a point up the distance field until its centre clearance reaches ``clearance``.
+
+    Stops early at a ridge of the field (gradient below 0.2, e.g. a corridor's centre line),
+    where no nearby point is clearer. Returns the moved point (a copy).
+    """
+    p = np.array(point, dtype=float).reshape(1, 2)
+    for _ in range(iters):
+        d = float(grid.distance_field(p)[0])
+        if d >= clearance:
+            break
+        g = _gradient(grid, p)[0]
+        n = float(np.hypot(*g))
+        if n < 0.2:
+            break
+        p = p + g / n * min(step, clearance - d + 1e-3)
+    return p[0]
+
+
+def segment_clearance(grid: OccupancyGrid, a: Any, b: Any) -> tuple[float, np.ndarray]:
+    """Smallest centre clearance along the segment a-b (sampled every 5 cm) and where."""
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    n = max(2, int(math.ceil(np.hypot(*(b - a)) / _SAMPLE_STEP)) + 1)
+    t = np.linspace(0.0, 1.0, n)[:, None]
+    pts = a + t * (b - a)
+    d = grid.distance_field(pts)
+    i = int(np.argmin(d))
+    return float(d[i]), pts[i]
+
+
+def clear_route(
+    grid: OccupancyGrid, route: Any, radius: float, margin: float, iters: int = 60,
+    step: float = 0.03, piece: float = 1.0,
+) -> np.ndarray:
+    """Key nodes moved so that a body of ``radius`` along the route clears obstacles by ``margin``.
+
+    A small elastic band with repulsion only. The segments between key nodes are sampled every
+    5 cm; every sample closer than ``radius + margin`` to an obstacle pulls the two ends of its
+    segment up the distance field, in proportion to its shortfall and to the ends' share of it
+    (linear interpolation weights). Each sweep moves every interior node by the weighted mean
+    pull, at most ``step`` metres, so a segment along a wall slides off it as a whole and a node
+    on an obstacle corner moves away from the corner. Where the target cannot be met (a passage
+    narrower than the body plus twice the margin) the pulls from both sides cancel near the
+    passage's centre line. The ends (start and goal) never move; a node whose move would break
+    the line of sight to a neighbour stays where it was. Segments are first split into pieces
+    of at most ``piece`` metres (so that a segment touching two obstacles can bend), and the
+    nodes the result does not need are dropped at the end.
+    """
+    pts = np.array(route, dtype=float)
+    if len(pts) <= 2 or margin <= 0:
+        return pts.copy()
+    target = radius + margin
+    pts = _subdivide(pts, piece)
+    lengths = np.hypot(*np.diff(pts, axis=0).T)
+    counts = np.maximum(2, np.ceil(lengths / _SAMPLE_STEP).astype(int) + 1)
+    seg = np.repeat(np.arange(len(pts) - 1), counts)
+    t = np.concatenate([np.linspace(0.0, 1.0, c) for c in counts])[:, None]
+    fixed = np.zeros(len(pts), dtype=bool)
+    fixed[[0, -1]] = True
+    for _ in range(iters):
+        samples = (1.0 - t) * pts[seg] + t * pts[seg + 1]
+        short = target - grid.distance_field(samples)
+        bad = short > 1e-3
+        if not bad.any():
+            break
+        g = _gradient(grid, samples[bad])
+        gn = np.hypot(g[:, 0], g[:, 1])
+        ok = gn > 0.2
+        pull = np.zeros((bad.sum(), 2))
+        pull[ok] = g[ok] / gn[ok, None] * short[bad][ok, None]
+        wa = 1.0 - t[bad, 0]
+        wb = t[bad, 0]
+        force = np.zeros_like(pts)
+        weight = np.zeros(len(pts))
+        k = seg[bad]
+        np.add.at(force, k, pull * wa[:, None])
+        np.add.at(force, k + 1, pull * wb[:, None])
+        np.add.at(weight, k, wa)
+        np.add.at(weight, k + 1, wb)
+        move = np.where(weight[:, None] > 1e-9, force / np.maximum(weight, 1e-9)[:, None], 0.0)
+        norm = np.hypot(move[:, 0], move[:, 1])
+        move *= (np.minimum(norm, step) / np.maximum(norm, 1e-12))[:, None]
+        move[fixed] = 0.0
+        if np.abs(move).max() < 1e-4:
+            break
+        new = pts + move
+        for i in np.flatnonzero(np.abs(move).sum(axis=1) > 0):
+            for scale in (0.5, 0.25, 0.0):  # shorter moves, then none, if sight breaks
+                if grid.line_of_sight(new[i - 1], new[i]) and grid.line_of_sight(
+                    new[i], new[i + 1]
+                ):
+                    break
+                new[i] = pts[i] + scale * move[i]
+        pts = new
+    return _simplify(grid, pts, target)
+
+
+def _subdivide(pts: np.ndarray, piece: float) -> np.ndarray:
+    """Insert evenly spaced nodes so that no segment is longer than ``piece`` metres."""
+    out = [pts[0]]
+    for a, b in zip(pts[:-1], pts[1:]):
+        k = max(1, int(math.ceil(np.hypot(*(b - a)) / piece)))
+        out += [a + (b - a) * (j / k) for j in range(1, k + 1)]
+    return np.array(out)
+
+
+def _simplify(grid: OccupancyGrid, pts: np.ndarray, target: float) -> np.ndarray:
+    """Drop nodes that the route does not need: from each kept node, jump to the furthest
+    node whose straight segment is in sight and no closer to obstacles than
+    ``min(target, the band's own clearance over that stretch)``."""
+    clear = np.array([segment_clearance(grid, a, b)[0] for a, b in zip(pts[:-1], pts[1:])])
+    keep = [0]
+    i = 0
+    n = len(pts)
+    while i < n - 1:
+        j_best = i + 1
+        floor = clear[i]
+        for j in range(i + 2, n):
+            floor = min(floor, clear[j - 1])
+            need = min(target, floor) - 1e-3
+            if not grid.line_of_sight(pts[i], pts[j]):
+                break
+            if segment_clearance(grid, pts[i], pts[j])[0] >= need:
+                j_best = j
+        keep.append(j_best)
+        i = j_best
+    return pts[keep]
+
+
+def _wrap_angle(a: float) -> float:
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def _turn_speed(phi: float, omega: float, tol: float) -> float | None:
+    """Speed at which a circular turn by ``phi`` radians at turn rate ``omega`` stays within
+    ``tol`` metres of the corner: ``omega * tol / (1 / cos(phi / 2) - 1)``; None: no limit."""
+    half = 0.5 * phi
+    if half < 1e-6:
+        return None
+    bulge = 1.0 / max(math.cos(half), 1e-6) - 1.0
+    return omega * tol / bulge
+
+
+# --------------------------------------------------------------------------- the policy
 class FusionPolicy(Policy):
     """A global planner + DWA tracker played as a policy (see the module docstring)."""
 
@@ -133,6 +376,10 @@ class FusionPolicy(Policy):
         self.robot = info["robot"]
         self.goal = np.asarray(info["goal"], dtype=float)
         dwa_params = {"dt": float(info.get("dt", self.robot.dt)), **self.config.dwa_params}
+        dwa_params.setdefault("safety_reference", self.config.safety_reference)
+        dwa_params.setdefault("robot_radius", self.robot.radius + self.config.body_margin)
+        if self.config.turn_rate_cap is not None:
+            dwa_params.setdefault("omega_max", min(self.robot.omega_max, self.config.turn_rate_cap))
         dwa_config = DWAConfig.from_robot(
             self.robot, improved=self.config.improved_dwa, **dwa_params
         )
@@ -170,26 +417,89 @@ class FusionPolicy(Policy):
             route = np.asarray(result.key_nodes, dtype=float)
         else:
             route = polyline_corners(path)
+        if self.config.route_clearance > 0:
+            route = clear_route(self.grid, route, self.robot.radius, self.config.route_clearance)
         self.global_path = path
         self.key_nodes = route
         self.route = route
 
     # ------------------------------------------------------------------ control
+    def _advance(self, pose: np.ndarray, targets: np.ndarray) -> None:
+        cfg = self.config
+        while self.index < len(targets) - 1:
+            d = float(np.hypot(*(pose[:2] - targets[self.index])))
+            if d <= cfg.switch_radius:
+                self.index += 1
+                continue
+            if cfg.advance == "sight" and d <= cfg.sight_radius:
+                nxt = targets[self.index + 1]
+                if self.grid.line_of_sight(pose[:2], nxt):
+                    c, _ = segment_clearance(self.grid, pose[:2], nxt)
+                    if c >= self.robot.radius + cfg.sight_clearance:
+                        self.index += 1
+                        continue
+            break
+
+    def _eval_time(self, goal: np.ndarray, pose: np.ndarray) -> float | None:
+        """When the DWA reads its terms this step (see ``FusionConfig.horizon``); None: end."""
+        if self.config.horizon == "fixed":
+            return None
+        base = self.dwa.config
+        a = goal - pose[:2]
+        d = float(np.hypot(*a))
+        t = d / base.v_max
+        if self.config.turn_eval:
+            psi = abs(_wrap_angle(math.atan2(a[1], a[0]) - pose[2]))
+            rate = self.config.corner_turn_rate * base.omega_max
+            t = min(t, self.config.min_eval_time + psi / rate)
+        return min(max(t, self.config.min_eval_time), base.predict_time)
+
+    def _speed_limit(
+        self, pose: np.ndarray, goal: np.ndarray, next_goal: np.ndarray | None
+    ) -> float | None:
+        """Top speed now so that the turn at the sub-goal stays within ``corner_tolerance``.
+
+        A circular arc of radius rho tangent to both legs of a turn by phi passes the corner at
+        rho (1 / cos(phi / 2) - 1); at the turn rate ``corner_turn_rate * omega_max`` that
+        radius is driven at ``v = omega rho``. Before the corner the limit rises with the
+        braking distance, ``sqrt(v^2 + 2 dec_v d)``.
+        """
+        tol = self.config.corner_tolerance
+        if tol <= 0:
+            return None
+        cfg = self.dwa.config
+        omega = self.config.corner_turn_rate * cfg.omega_max
+        a = goal - pose[:2]
+        # The turn the robot must make now, towards the sub-goal.
+        psi = abs(float(_wrap_angle(math.atan2(a[1], a[0]) - pose[2])))
+        limit = _turn_speed(psi, omega, tol)
+        if next_goal is None:
+            return limit
+        b = next_goal - goal
+        na, nb = float(np.hypot(*a)), float(np.hypot(*b))
+        if na < 1e-9 or nb < 1e-9:
+            return limit
+        phi = math.acos(float(np.clip(a @ b / (na * nb), -1.0, 1.0)))
+        v_corner = _turn_speed(phi, omega, tol)
+        if v_corner is None:
+            return limit
+        ahead = math.sqrt(v_corner**2 + 2.0 * cfg.dec_v * na)
+        return ahead if limit is None else min(limit, ahead)
+
     def act(self, obs: Any) -> np.ndarray:
         pose = np.asarray(self.info["pose"], dtype=float)
         velocity = np.asarray(self.info["velocity"], dtype=float)
         targets = self.route[1:]
-        while self.index < len(targets) - 1 and (
-            np.hypot(*(pose[:2] - targets[self.index])) <= self.config.switch_radius
-        ):
-            self.index += 1
+        self._advance(pose, targets)
         goal = targets[self.index]
         next_goal = targets[self.index + 1] if self.index + 1 < len(targets) else None
         scan = None
         if self.config.obstacles == "scan":
             scan = np.asarray(self.info["scan_points"])[np.asarray(self.info["scan_hit"])]
         decision = self.dwa.step(
-            pose, velocity, goal, scan_points=scan, next_goal=next_goal, route=self.route
+            pose, velocity, goal, scan_points=scan, next_goal=next_goal, route=self.route,
+            eval_time=self._eval_time(goal, pose),
+            v_limit=self._speed_limit(pose, goal, next_goal),
         )
         self._time += self.dt
         if self._stuck(pose, decision.ok):
