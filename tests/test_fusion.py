@@ -66,7 +66,9 @@ def test_global_path_and_key_nodes_avoid_the_wall():
 
 def test_sub_goal_switches_within_the_switch_radius():
     grid = open_room(12, wall=(slice(0, 9), 6))
-    policy = make_policy("astar-dwa", seed=0, switch_radius=0.5, advance="radius")
+    policy = make_policy(
+        "astar-dwa", seed=0, switch_radius=0.5, advance="radius", route_clearance=0.0
+    )
     policy.reset(None, planner_info(grid, (1.5, 10.5), (10.5, 10.5)))
     assert policy.index == 0
     first = policy.route[1]
