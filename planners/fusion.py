@@ -17,14 +17,24 @@ reasons and measurements are in docs/DWA.md, "Fusion"):
 * **Switching** (``advance``). "radius": the next key node becomes the sub-goal within
   ``switch_radius`` of the current one (Step 6 as written). "sight": also as soon as the next
   key node is in clear sight (the straight line to it keeps the body ``sight_clearance`` away
-  from obstacles) and the current one is within ``sight_radius``: the robot has rounded the
-  corner and the current key node no longer guides it.
-* **Forecast period** (``horizon``). "fixed": the DWA's ``predict_time`` (Table 2: 3 s).
-  "adaptive": the time to reach the sub-goal at top speed, clipped to
-  [``min_eval_time``, ``predict_time``], so that the heading term of Eqs. (23)/(26), taken at
-  the rollout's end, is measured near the sub-goal rather than metres beyond it (at 0.7 m/s a
-  3 s rollout is 2.1 m long, key nodes are 1-3 m apart). The braking condition of Eq. (21)
-  still holds over the shorter period, so safety is unchanged.
+  from obstacles) and the current one is within ``sight_radius`` (the robot has rounded the
+  corner and the current key node no longer guides it), or when the robot is within twice
+  ``switch_radius`` and already beyond the current key node along the next leg.
+* **Where the rollouts are scored** (``horizon``). "fixed": at the end of the forecast period
+  (Table 2: 3 s). "adaptive": at the time the sub-goal is reached at top speed, and with
+  ``turn_eval`` no later than ``min_eval_time`` plus the time to turn towards it at
+  ``corner_turn_rate * omega_max``, clipped to [``min_eval_time``, ``predict_time``]. The
+  heading term of Eqs. (23)/(26) is then measured near the sub-goal rather than metres beyond
+  it (at 0.7 m/s a 3 s rollout is 2.1 m long, key nodes are 1-3 m apart), and a sharp turn is
+  scored by arcs that complete it soon instead of wide arcs that end aligned. Admissibility
+  (Eq. 21) still covers the whole forecast period, so safety is unchanged.
+* **Corners**: with ``corner_tolerance`` > 0 the speed is limited so that a circular turn
+  (towards the sub-goal now, and at the sub-goal towards the next key node, less the braking
+  distance) stays within that distance of the corner; ``turn_rate_cap`` caps the DWA's turn
+  rate (constant-omega rollouts with a fast turn rate but a slow angular acceleration make the
+  robot overshoot and spin); ``body_margin`` enlarges the body the DWA checks.
+* **Eq. (24)** (``safety_reference``): R measured from the robot's centre ("centre", the
+  article's point robot on a grid, R = sqrt(2)/4 L) or from its body ("body").
 * **Stuck recovery**: if the remaining route length has not dropped by ``progress_epsilon`` for
   ``stuck_time`` seconds, or the DWA finds no admissible velocity for ``stuck_steps`` steps in
   a row, the global path is re-planned from the robot's current position (at most
@@ -249,7 +259,7 @@ def segment_clearance(grid: OccupancyGrid, a: Any, b: Any) -> tuple[float, np.nd
 
 def clear_route(
     grid: OccupancyGrid, route: Any, radius: float, margin: float, iters: int = 60,
-    step: float = 0.03, piece: float = 1.0,
+    step: float = 0.03, piece: float = 1.0, simplify_slack: float = 0.04,
 ) -> np.ndarray:
     """Key nodes moved so that a body of ``radius`` along the route clears obstacles by ``margin``.
 
@@ -263,7 +273,8 @@ def clear_route(
     passage's centre line. The ends (start and goal) never move; a node whose move would break
     the line of sight to a neighbour stays where it was. Segments are first split into pieces
     of at most ``piece`` metres (so that a segment touching two obstacles can bend), and the
-    nodes the result does not need are dropped at the end.
+    nodes the result does not need are dropped at the end (a shortcut may come up to
+    ``simplify_slack`` metres closer to obstacles than the target).
     """
     pts = np.array(route, dtype=float)
     if len(pts) <= 2 or margin <= 0:
@@ -311,7 +322,7 @@ def clear_route(
                     break
                 new[i] = pts[i] + scale * move[i]
         pts = new
-    return _simplify(grid, pts, target)
+    return _simplify(grid, pts, target, simplify_slack)
 
 
 def _subdivide(pts: np.ndarray, piece: float) -> np.ndarray:
@@ -323,10 +334,12 @@ def _subdivide(pts: np.ndarray, piece: float) -> np.ndarray:
     return np.array(out)
 
 
-def _simplify(grid: OccupancyGrid, pts: np.ndarray, target: float) -> np.ndarray:
+def _simplify(
+    grid: OccupancyGrid, pts: np.ndarray, target: float, slack: float = 0.0
+) -> np.ndarray:
     """Drop nodes that the route does not need: from each kept node, jump to the furthest
     node whose straight segment is in sight and no closer to obstacles than
-    ``min(target, the band's own clearance over that stretch)``."""
+    ``min(target - slack, the band's own clearance over that stretch)``."""
     clear = np.array([segment_clearance(grid, a, b)[0] for a, b in zip(pts[:-1], pts[1:])])
     keep = [0]
     i = 0
@@ -336,7 +349,7 @@ def _simplify(grid: OccupancyGrid, pts: np.ndarray, target: float) -> np.ndarray
         floor = clear[i]
         for j in range(i + 2, n):
             floor = min(floor, clear[j - 1])
-            need = min(target, floor) - 1e-3
+            need = min(target - slack, floor) - 1e-3
             if not grid.line_of_sight(pts[i], pts[j]):
                 break
             if segment_clearance(grid, pts[i], pts[j])[0] >= need:
@@ -432,7 +445,11 @@ class FusionPolicy(Policy):
                 self.index += 1
                 continue
             if cfg.advance == "sight" and d <= cfg.sight_radius:
-                nxt = targets[self.index + 1]
+                cur, nxt = targets[self.index], targets[self.index + 1]
+                passed = float((pose[:2] - cur) @ (nxt - cur)) > 0.0
+                if passed and d <= 2.0 * cfg.switch_radius:
+                    self.index += 1  # beyond the key node along the next leg: it is passed
+                    continue
                 if self.grid.line_of_sight(pose[:2], nxt):
                     c, _ = segment_clearance(self.grid, pose[:2], nxt)
                     if c >= self.robot.radius + cfg.sight_clearance:
