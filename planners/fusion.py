@@ -181,7 +181,12 @@ PRESETS: dict[str, FusionConfig] = {
     "iacodwa": FusionConfig(
         planner="iaco-fusion", planner_params={"R": 0.5}, improved_dwa=True, **_TRACKING
     ),
-    "acodwa": FusionConfig(planner="aco", improved_dwa=False, route="corners", **_TRACKING),
+    # The existing fusion: the traditional ACO's grid path, every corner of it a sub-goal in
+    # turn (Step 6 as written: no skipping of key nodes in sight, which would amount to the key-
+    # node optimisation of IACO, Section 3.2.4), the traditional DWA; the same tracking fixes.
+    "acodwa": FusionConfig(
+        planner="aco", improved_dwa=False, route="corners", **{**_TRACKING, "advance": "radius"}
+    ),
     "astar-dwa": FusionConfig(planner="astar-key", improved_dwa=True, **_TRACKING),
     "theta-dwa": FusionConfig(planner="theta", improved_dwa=True, route="corners", **_TRACKING),
 }
