@@ -23,7 +23,8 @@ reasons and measurements are in docs/DWA.md, "Fusion"):
 * **Where the rollouts are scored** (``horizon``). "fixed": at the end of the forecast period
   (Table 2: 3 s). "adaptive": at the time the sub-goal is reached at top speed, and with
   ``turn_eval`` no later than ``min_eval_time`` plus the time to turn towards it at
-  ``corner_turn_rate * omega_max``, clipped to [``min_eval_time``, ``predict_time``]. The
+  ``corner_turn_rate * omega_max`` (so a robot facing its sub-goal scores its rollouts after
+  ``min_eval_time``), clipped to [``min_eval_time``, ``predict_time``]. The
   heading term of Eqs. (23)/(26) is then measured near the sub-goal rather than metres beyond
   it (at 0.7 m/s a 3 s rollout is 2.1 m long, key nodes are 1-3 m apart), and a sharp turn is
   scored by arcs that complete it soon instead of wide arcs that end aligned. Admissibility

@@ -134,3 +134,163 @@ def test_scan_based_tracking_reaches_the_goal():
                   "goal": (10.5, 9.5), "n_beams": 90}
     ep = run_episode(EpisodeSpec("astar-dwa", 0, env_kwargs, {"obstacles": "scan"}))
     assert ep["reason"] == "goal" and not ep["collision"]
+
+
+# --------------------------------------------------------------------------- tracking choices
+def test_new_options_are_validated():
+    with pytest.raises(ValueError, match="horizon"):
+        FusionConfig(horizon="sometimes")
+    with pytest.raises(ValueError, match="advance"):
+        FusionConfig(advance="teleport")
+    with pytest.raises(ValueError, match="safety_reference"):
+        FusionConfig(safety_reference="wheel")
+    with pytest.raises(ValueError, match="corner_turn_rate"):
+        FusionConfig(corner_turn_rate=1.5)
+    with pytest.raises(ValueError, match="route_clearance"):
+        FusionConfig(route_clearance=-0.1)
+
+
+def test_iacodwa_uses_the_recommended_iaco_variant():
+    from planners.fusion import PRESETS
+
+    assert PRESETS["iacodwa"].planner == "iaco-fusion"
+    assert PRESETS["iacodwa"].planner_params == {"R": 0.5}
+    assert PRESETS["acodwa"].planner == "aco" and not PRESETS["acodwa"].improved_dwa
+
+
+def test_clear_route_keeps_the_body_off_a_corner_and_a_wall():
+    # A route that touches the corner of a block at (6, 3) and then runs along its face y = 3.
+    grid = open_room(12, wall=(slice(0, 9), slice(6, 9)))  # block x in [6, 9], y in [3, 12]
+    route = np.array([[1.5, 10.5], [6.0, 3.0], [9.0, 3.0], [10.5, 10.5]])
+    radius, margin = 0.177, 0.1
+    from planners.fusion import clear_route, segment_clearance
+
+    before = [segment_clearance(grid, a, b)[0] for a, b in zip(route[:-1], route[1:])]
+    assert min(before) < 0.05
+    out = clear_route(grid, route, radius, margin)
+    assert np.allclose(out[0], route[0]) and np.allclose(out[-1], route[-1])
+    after = [segment_clearance(grid, a, b)[0] for a, b in zip(out[:-1], out[1:])]
+    assert min(after) >= radius + margin - 0.04 - 1e-3  # within the simplification slack
+    for a, b in zip(out[:-1], out[1:]):
+        assert grid.line_of_sight(a, b)
+    lengths = [np.hypot(*np.diff(p, axis=0).T).sum() for p in (route, out)]
+    assert lengths[0] <= lengths[1] <= lengths[0] + 1.0
+
+
+def test_clear_route_with_zero_margin_is_the_identity():
+    from planners.fusion import clear_route
+
+    grid = open_room(12, wall=(slice(0, 9), 6))
+    route = np.array([[1.5, 10.5], [6.0, 3.0], [10.5, 10.5]])
+    assert np.array_equal(clear_route(grid, route, 0.177, 0.0), route)
+
+
+def test_speed_limit_is_lower_before_sharper_turns_and_rises_with_distance():
+    grid = open_room(12)
+    policy = make_policy("iacodwa", seed=0)
+    policy.reset(None, planner_info(grid, (1.5, 1.5), (10.5, 10.5)))
+    pose = np.array([2.0, 2.0, 0.0])
+    goal = np.array([4.0, 2.0])
+    straight = policy._speed_limit(pose, goal, np.array([8.0, 2.0]))
+    right_angle = policy._speed_limit(pose, goal, np.array([4.0, 6.0]))
+    hairpin = policy._speed_limit(pose, goal, np.array([2.0, 2.5]))
+    assert straight is None or straight > right_angle
+    assert right_angle > hairpin > 0
+    nearer = policy._speed_limit(np.array([3.5, 2.0, 0.0]), goal, np.array([4.0, 6.0]))
+    assert nearer < right_angle
+    # Facing away from the sub-goal: slow now, whatever comes next.
+    away = policy._speed_limit(np.array([2.0, 2.0, np.pi]), goal, None)
+    assert away is not None and away < 0.2
+
+
+def test_evaluation_time_adapts_to_the_sub_goal():
+    grid = open_room(12)
+    info = planner_info(grid, (1.5, 1.5), (10.5, 10.5))
+    here = np.array([2.0, 2.0, 0.0])
+    far, near = np.array([10.0, 2.0]), np.array([2.7, 2.0])
+    # Distance only: the time to reach the sub-goal at top speed, within [min, predict_time].
+    dist = make_policy("iacodwa", seed=0, turn_eval=False)
+    dist.reset(None, info)
+    v_max, t_max = dist.dwa.config.v_max, dist.dwa.config.predict_time
+    assert dist._eval_time(far, here) == pytest.approx(t_max)
+    assert dist._eval_time(near, here) == pytest.approx(0.7 / v_max)
+    # With the turn: facing the sub-goal, scored early; facing away, up to the full period.
+    turn = make_policy("iacodwa", seed=0)
+    turn.reset(None, info)
+    assert turn._eval_time(far, here) == pytest.approx(turn.config.min_eval_time)
+    behind = np.array([2.0, 2.0, np.pi])
+    assert turn._eval_time(far, behind) == pytest.approx(t_max)
+    assert turn._eval_time(far, here) < turn._eval_time(far, np.array([2.0, 2.0, 1.0]))
+    fixed = make_policy("iacodwa", seed=0, horizon="fixed")
+    fixed.reset(None, info)
+    assert fixed._eval_time(near, here) is None
+
+
+def test_sight_switch_skips_a_key_node_once_the_next_is_in_clear_view():
+    grid = open_room(12, wall=(slice(0, 9), 6))
+    policy = make_policy("astar-dwa", seed=0, route_clearance=0.0)
+    policy.reset(None, planner_info(grid, (1.5, 10.5), (10.5, 10.5)))
+    first, second = policy.route[1], policy.route[2]
+    assert policy.grid.line_of_sight(first, second)
+    # 1 m before the first key node, with the second in clear sight: switch.
+    d = (first - policy.route[0]) / np.hypot(*(first - policy.route[0]))
+    pose = first - 1.0 * d
+    if grid.line_of_sight(pose, second):
+        policy.observe({"pose": (*pose, 0.0), "velocity": (0.3, 0.0)})
+        policy.act(None)
+        assert policy.index >= 1
+    radius = make_policy("astar-dwa", seed=0, route_clearance=0.0, advance="radius")
+    radius.reset(None, planner_info(grid, (1.5, 10.5), (10.5, 10.5)))
+    radius.observe({"pose": (*(first - 1.0 * d), 0.0), "velocity": (0.3, 0.0)})
+    radius.act(None)
+    assert radius.index == 0
+
+
+# --------------------------------------------------------------------------- episodes
+SHIPPED = (
+    "aco_classic_20x20",
+    "paper_50x50",
+    "paper_env2_20x20",
+    "indoor_lab",
+    "iqaco_map_base_20",
+    "iqaco_map_base_30",
+    "winsleo_improved_ant_20x20",
+)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("map_name", SHIPPED)
+def test_iacodwa_reaches_the_goal_on_every_shipped_map(map_name):
+    ep = run_episode(EpisodeSpec("iacodwa", 0, {"map": map_name}))
+    assert ep["reason"] == "goal", ep["reason"]
+    assert not ep["collision"] and ep["min_clearance"] > 0.0
+
+
+@pytest.mark.parametrize("family", ["caves", "rectangles", "rooms", "maze"])
+@pytest.mark.parametrize("seed", [7, 8])
+def test_iacodwa_reaches_the_goal_on_generated_maps(family, seed):
+    ep = run_episode(EpisodeSpec("iacodwa", seed, {"map": family, "map_size": 16}))
+    assert ep["reason"] == "goal", ep["reason"]
+    assert not ep["collision"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("map_name", ["aco_classic_20x20", "paper_50x50"])
+def test_iacodwa_turns_less_than_acodwa(map_name):
+    ia = [run_episode(EpisodeSpec("iacodwa", s, {"map": map_name})) for s in (0, 1)]
+    ac = [run_episode(EpisodeSpec("acodwa", s, {"map": map_name})) for s in (0, 1)]
+    assert all(e["reason"] == "goal" for e in ia)
+    assert np.mean([e["turns"] for e in ia]) < np.mean([e["turns"] for e in ac])
+
+
+@pytest.mark.slow
+def test_iacodwa_length_close_to_the_exact_shortest_path_on_paper_50x50():
+    from planners.registry import make_planner
+
+    ep = run_episode(EpisodeSpec("iacodwa", 0, {"map": "paper_50x50"}))
+    grid_start, grid_goal = ep["start"], ep["goal"]
+    from iacodwa_gym.map_io import load_map
+
+    exact = make_planner("visibility").plan(load_map("paper_50x50"), grid_start, grid_goal)
+    assert ep["reason"] == "goal"
+    assert ep["path_length"] <= 1.08 * exact.length
