@@ -65,6 +65,7 @@ __all__ = [
 
 _MAX_ROLLOUTS = 100_000  # a window larger than this is a configuration mistake
 _SAFETY_REFERENCES = ("body", "centre")
+_ADMISSIBILITY = ("whole", "braking")
 
 
 # --------------------------------------------------------------------------- configuration
@@ -102,6 +103,11 @@ class DWAConfig:
             clearance, centre distance minus ``robot_radius``) or "centre" (the robot's centre,
             the article's point robot on a grid, for which R = sqrt(2)/4 L). Admissibility
             (Eq. 21) always uses the body.
+        admissibility: Va of Eq. (21). "whole": a rollout is admissible only if the body stays
+            clear over the whole forecast period (then dist = v T). "braking": Fox, Burgard
+            and Thrun's reading, dist = the free arc before the first contact, admissible when
+            ``v <= sqrt(2 dist dec_v)``: the robot can still stop on that arc, even if holding
+            the velocity for the whole period would hit something.
     """
 
     improved: bool = False
@@ -124,6 +130,7 @@ class DWAConfig:
     robot_radius: float = 0.0
     pass_radius: float = 0.5
     safety_reference: str = "body"
+    admissibility: str = "whole"
 
     def __post_init__(self) -> None:
         if self.dec_v is None:
@@ -135,6 +142,13 @@ class DWAConfig:
                 if not isinstance(self.improved, (bool, np.bool_)):
                     raise ValueError(f"DWAConfig.improved must be a bool, got {self.improved!r}")
                 object.__setattr__(self, "improved", bool(self.improved))
+                continue
+            if f.name == "admissibility":
+                if self.admissibility not in _ADMISSIBILITY:
+                    raise ValueError(
+                        f"DWAConfig.admissibility must be one of {_ADMISSIBILITY},"
+                        f" got {self.admissibility!r}"
+                    )
                 continue
             if f.name == "safety_reference":
                 if self.safety_reference not in _SAFETY_REFERENCES:
@@ -437,9 +451,15 @@ def admissible(
     c = np.asarray(trajectory_clearance, dtype=float)
     v = np.asarray(samples, dtype=float)[:, 0]
     step_len = np.abs(v) * config.dt
-    free = (c > 0.0).all(axis=1) & ((c[:, :-1] + c[:, 1:]) > step_len[:, None]).all(axis=1)
-    dist = np.abs(v) * config.dt * (c.shape[1] - 1)
-    return free & (v <= np.sqrt(2.0 * dist * config.dec_v) + 1e-12)
+    ok = (c[:, 1:] > 0.0) & ((c[:, :-1] + c[:, 1:]) > step_len[:, None])
+    if config.admissibility == "whole":
+        free = (c[:, 0] > 0.0) & ok.all(axis=1)
+        dist = np.abs(v) * config.dt * (c.shape[1] - 1)
+        return free & (v <= np.sqrt(2.0 * dist * config.dec_v) + 1e-12)
+    # "braking": dist = the free arc before the first contact (all steps when none).
+    steps_free = np.where(ok.all(axis=1), ok.shape[1], np.argmin(ok, axis=1))
+    dist = np.abs(v) * config.dt * steps_free
+    return (c[:, 0] > 0.0) & (v <= np.sqrt(2.0 * dist * config.dec_v) + 1e-12)
 
 
 # --------------------------------------------------------------------------- terms

@@ -95,6 +95,9 @@ class FusionConfig:
             DWA's ``safety_reference``).
         body_margin: metres added to the robot's radius in the DWA (its ``robot_radius``), for
             the mismatch between the rollouts of Eq. (18) and the simulated body.
+        admissibility: the DWA's reading of Eq. (21), "whole" or "braking" (``DWAConfig``).
+        turn_eval: with ``horizon="adaptive"``, also score earlier when a turn is needed.
+        turn_rate_cap: rad/s, an upper bound on the DWA's turn rate (None: the robot's).
     """
 
     planner: str | None = "iaco"
@@ -118,6 +121,7 @@ class FusionConfig:
     corner_turn_rate: float = 0.5
     safety_reference: str = "body"
     body_margin: float = 0.03
+    admissibility: str = "whole"
     turn_eval: bool = True
     turn_rate_cap: float | None = None
 
@@ -143,6 +147,11 @@ class FusionConfig:
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise ValueError(f"FusionConfig.{name} must be a positive number, got {value!r}")
+        if self.admissibility not in ("whole", "braking"):
+            raise ValueError(
+                "FusionConfig.admissibility must be 'whole' or 'braking',"
+                f" got {self.admissibility!r}"
+            )
         if self.safety_reference not in ("body", "centre"):
             raise ValueError(
                 "FusionConfig.safety_reference must be 'body' or 'centre',"
@@ -172,6 +181,7 @@ _TRACKING: dict[str, Any] = {
     "corner_turn_rate": 0.7,
     "turn_rate_cap": math.radians(90.0),
     "safety_reference": "centre",
+    "admissibility": "braking",
 }
 
 PRESETS: dict[str, FusionConfig] = {
@@ -396,6 +406,7 @@ class FusionPolicy(Policy):
         self.goal = np.asarray(info["goal"], dtype=float)
         dwa_params = {"dt": float(info.get("dt", self.robot.dt)), **self.config.dwa_params}
         dwa_params.setdefault("safety_reference", self.config.safety_reference)
+        dwa_params.setdefault("admissibility", self.config.admissibility)
         dwa_params.setdefault("robot_radius", self.robot.radius + self.config.body_margin)
         if self.config.turn_rate_cap is not None:
             dwa_params.setdefault("omega_max", min(self.robot.omega_max, self.config.turn_rate_cap))
