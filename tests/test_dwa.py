@@ -592,3 +592,65 @@ def test_bench_script_reports_both_windows():
     assert cases["paper/map"]["rollouts"] == 55
     assert cases["rollouts_320/map"]["rollouts"] == 320
     assert all(c["steps_per_rollout"] == 30 and c["ms_per_step"] > 0 for c in cases.values())
+
+
+# --------------------------------------------------------------------------- fusion-layer knobs
+def test_braking_admissibility_allows_a_far_contact_that_braking_avoids():
+    # A wall at x = 11 and a robot at x = 8 heading for it: 1 m/s for 3 s hits it at ~2.8 m.
+    grid = grid_with([(11, 12, 0, 20)])
+    pose = np.array([8.0, 10.0, 0.0])
+    samples = np.array([[1.0, 0.0], [0.3, 0.0], [0.0, 0.3]])
+    whole = DWAConfig(a_v=0.2)
+    braking = whole.replace(admissibility="braking")
+    traj = rollout(pose, samples, whole.dt, whole.n_steps)
+    clear = clearance_from_grid(grid, traj[:, :, :2], 0.177)
+    assert admissible(samples, clear, whole).tolist() == [False, True, True]
+    # Braking from 1 m/s at 0.2 m/s^2 needs 2.5 m < ~2.6 m of free arc: admissible.
+    assert admissible(samples, clear, braking).tolist() == [True, True, True]
+    # With a weaker brake it is not.
+    weak = braking.replace(dec_v=0.1)
+    assert admissible(samples, clear, weak).tolist() == [False, True, True]
+    with pytest.raises(ValueError, match="admissibility"):
+        DWAConfig(admissibility="maybe")
+
+
+def test_eval_time_reads_the_terms_earlier_in_the_rollout():
+    planner = DWAPlanner(DWAConfig.improved(v_max=1.0), open_grid())
+    pose, vel, goal = (2.0, 2.0, 0.0), (0.5, 0.0), (3.0, 2.0)
+    late = planner.step(pose, vel, goal)
+    early = planner.step(pose, vel, goal, eval_time=1.0)
+    # The same rollouts (whole forecast period) but different terms.
+    assert late.trajectories.shape == early.trajectories.shape
+    assert not np.allclose(late.terms.heading, early.terms.heading)
+    # Read at 1 s the straight rollouts end short of the goal, facing it: heading = pi.
+    straight = np.flatnonzero(np.abs(early.samples[:, 1]) < 1e-12)
+    assert np.allclose(early.terms.heading[straight], math.pi)
+    with pytest.raises(ValueError, match="eval_time"):
+        planner.step(pose, vel, goal, eval_time=-1.0)
+
+
+def test_v_limit_lowers_the_top_of_the_window_but_never_below_braking():
+    planner = DWAPlanner(DWAConfig.improved(), open_grid())
+    d = planner.step((2.0, 2.0, 0.0), (0.5, 0.0), (15.0, 2.0), v_limit=0.49)
+    assert d.samples[:, 0].max() <= 0.49 + 1e-12
+    d = planner.step((2.0, 2.0, 0.0), (0.5, 0.0), (15.0, 2.0), v_limit=0.0)
+    assert d.samples[:, 0].max() == pytest.approx(0.5 - 0.2 * 0.1)  # hardest braking
+    with pytest.raises(ValueError, match="v_limit"):
+        planner.step((2.0, 2.0, 0.0), (0.5, 0.0), (15.0, 2.0), v_limit=math.nan)
+
+
+def test_safety_reference_centre_measures_eq_24_from_the_centre():
+    grid = grid_with([(11, 12, 0, 20)])
+    pose, vel, goal = (10.0, 10.0, math.pi / 2), (0.0, 0.0), (10.0, 15.0)
+    body = DWAPlanner(DWAConfig.improved(robot_radius=0.177, predict_time=0.1), grid)
+    centre = DWAPlanner(body.config.replace(safety_reference="centre"), grid)
+    # Centre 1 m from the wall, body 0.823 m: Eq. (24) caps at 2R = 0.7 either way; at 0.5 m
+    # from the centre the body clearance (0.323) is <= R, the centre's (0.5) is not.
+    pose = (10.5, 10.0, math.pi / 2)
+    tb = body.step(pose, vel, goal).terms.obstacle
+    tc = centre.step(pose, vel, goal).terms.obstacle
+    i = 0  # v = 0: the rollout stays put
+    assert tb[i] == 0.0
+    assert tc[i] == pytest.approx(0.5, abs=0.02)
+    with pytest.raises(ValueError, match="safety_reference"):
+        DWAConfig(safety_reference="wheels")
