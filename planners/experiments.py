@@ -1842,18 +1842,34 @@ def fill_docs_from_tables(out: Path) -> dict[str, list[str]]:
     return filled
 
 
-def _git_commit() -> str:
+def _git(*args: str) -> str:
     try:
-        head = subprocess.run(
-            ["git", "rev-parse", "--short", "HEAD"],
-            cwd=ROOT,
-            capture_output=True,
-            text=True,
-            timeout=10,
-        ).stdout.strip()
-        return head or "unknown"
+        proc = subprocess.run(["git", *args], cwd=ROOT, capture_output=True, text=True, timeout=10)
+        return proc.stdout.strip()
     except (OSError, subprocess.SubprocessError):
-        return "unknown"
+        return ""
+
+
+def _git_commit() -> str:
+    return _git("rev-parse", "--short", "HEAD") or "unknown"
+
+
+def _code_state() -> dict[str, Any]:
+    """The commit and the code files that differ from it (the code a part really ran)."""
+    changed = _git(
+        "status",
+        "--porcelain",
+        "--untracked-files=no",
+        "--",
+        "planners",
+        "iacodwa_gym",
+        "scripts",
+        "maps",
+    )
+    return {
+        "git_commit": _git_commit(),
+        "modified_files": [line[3:] for line in changed.splitlines() if line.strip()],
+    }
 
 
 def _jsonable(obj: Any) -> Any:
@@ -1877,6 +1893,8 @@ def reproduce(cfg: ReproConfig) -> dict[str, Any]:
 
     Markdown files ``REPRODUCTION.md`` and ``BENCHMARKS.md`` found in ``cfg.out`` get their
     ``<!-- repro:NAME -->`` blocks refreshed with the new tables (see :func:`fill_doc_blocks`).
+    An existing ``results.json`` keeps the parts not run this time; every part records its
+    command, start time, git commit and the code files modified against it (``meta``).
 
     Returns:
         The results document (also written to ``out/results.json``).
@@ -1886,7 +1904,7 @@ def reproduce(cfg: ReproConfig) -> dict[str, Any]:
     doc: dict[str, Any] = {
         "command": cfg.command,
         "config": {k: v for k, v in dataclasses.asdict(cfg).items() if k != "progress"},
-        "git_commit": _git_commit(),
+        **_code_state(),
         "machine": {
             "python": platform.python_version(),
             "numpy": np.__version__,
@@ -1901,8 +1919,12 @@ def reproduce(cfg: ReproConfig) -> dict[str, Any]:
     def part(name: str, fn: Callable[[], dict[str, Any]]) -> dict[str, Any]:
         t0 = time.perf_counter()
         _log(cfg, f"[reproduce] {name} ...")
+        meta = {"command": cfg.command, "started": time.strftime("%Y-%m-%dT%H:%M:%S")}
+        meta.update(_code_state())
         res = fn()
         doc["elapsed_s"][name] = round(time.perf_counter() - t0, 1)
+        meta["elapsed_s"] = doc["elapsed_s"][name]
+        res["meta"] = meta
         for key, text in res.get("tables", {}).items():
             blocks[key] = text
         if "skipped" in res:
@@ -1932,7 +1954,18 @@ def reproduce(cfg: ReproConfig) -> dict[str, Any]:
         k: ({kk: vv for kk, vv in v.items() if kk != "tables"} if isinstance(v, dict) else v)
         for k, v in doc.items()
     }
-    (cfg.out / "results.json").write_text(json.dumps(_jsonable(slim), indent=1) + "\n")
+    # Parts not run this time keep their earlier results (each part carries its own meta).
+    target = cfg.out / "results.json"
+    merged: dict[str, Any] = {}
+    if target.is_file():
+        try:
+            merged = json.loads(target.read_text())
+        except json.JSONDecodeError:
+            merged = {}
+    elapsed = {**merged.get("elapsed_s", {}), **slim.get("elapsed_s", {})}
+    merged.update(slim)
+    merged["elapsed_s"] = elapsed
+    target.write_text(json.dumps(_jsonable(merged), indent=1) + "\n")
     filled = {}
     for doc_name in ("REPRODUCTION.md", "BENCHMARKS.md"):
         path = cfg.out / doc_name

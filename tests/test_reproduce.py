@@ -4,6 +4,7 @@ and Moving AI readers against the third-party data, and the helpers."""
 from __future__ import annotations
 
 import csv
+import dataclasses
 import importlib.util
 import json
 import math
@@ -31,6 +32,7 @@ from planners.experiments import (
     fill_docs_from_tables,
     markdown_table,
     movingai_quality,
+    reproduce,
     speed_markdown,
 )
 
@@ -293,6 +295,18 @@ def test_octile_length_only_for_8_connected_paths() -> None:
     assert _octile_length(np.array([[0, 0], [1, 1], [1, 2]])) == pytest.approx(math.sqrt(2) + 1)
     assert _octile_length(np.array([[0, 0], [3, 1]])) is None  # Theta*'s sparse vertices
     assert _octile_length(np.array([[0, 0], [0, 0]])) is None
+
+
+def test_results_json_keeps_parts_not_rerun(tmp_path: Path) -> None:
+    cfg = ReproConfig(out=tmp_path, quick=True, runs=1, parts=("table1",), progress=False)
+    reproduce(cfg)
+    reproduce(dataclasses.replace(cfg, parts=("movingai",), command="second"))
+    doc = json.loads((tmp_path / "results.json").read_text())
+    assert doc["table1"]["meta"]["command"] == "python scripts/reproduce_paper.py"
+    assert doc["movingai"]["meta"]["command"] == "second"
+    assert set(doc["elapsed_s"]) >= {"table1", "movingai"}
+    assert doc["table1"]["rows"]["A*"]["found"] == 1
+    assert isinstance(doc["table1"]["meta"]["modified_files"], list)
 
 
 def test_small_helpers() -> None:
