@@ -23,6 +23,7 @@ import json
 import math
 import sys
 import time
+import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -832,12 +833,14 @@ def train(
         callbacks = _callbacks(cfg, out, eval_env, seed, total)
         if not progress:
             callbacks = callbacks[1:]
-        model.learn(
-            total_timesteps=cfg.n_timesteps,
-            callback=callbacks,
-            reset_num_timesteps=resume is None,
-            tb_log_name=cfg.algo,
-        )
+        with warnings.catch_warnings():  # SubprocVecEnv for training, DummyVecEnv for eval
+            warnings.filterwarnings("ignore", message="Training and eval env are not of the same")
+            model.learn(
+                total_timesteps=cfg.n_timesteps,
+                callback=callbacks,
+                reset_num_timesteps=resume is None,
+                tb_log_name=cfg.algo,
+            )
         last = out / "last_model.zip"
         model.save(str(last))
         if hasattr(model, "save_replay_buffer"):  # off-policy: what --resume needs to go on

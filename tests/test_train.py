@@ -193,3 +193,30 @@ def test_short_training_run_saves_loads_and_evaluates(tmp_path):
     from stable_baselines3 import PPO
 
     assert PPO.load(out / "last_model.zip").num_timesteps >= 1536
+
+
+@pytest.mark.slow
+def test_same_seed_same_run(tmp_path):
+    """Two short DummyVecEnv runs under one seed end with the same weights and evaluations."""
+    _env_or_skip()
+    import torch
+
+    from planners.learned import train, with_overrides
+
+    cfg = load_config("ppo", _write_config(tmp_path, "ppo", n_steps=128, batch_size=64, n_epochs=1))
+    cfg = with_overrides(
+        cfg, n_timesteps=256, n_envs=2, vec_env="dummy", eval_freq=256, n_eval_episodes=1,
+        env_kwargs=dict(cfg.env_kwargs, max_steps=60),
+    )  # fmt: skip
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        runs = [train(cfg, tmp_path / f"r{i}", seed=7, progress=False) for i in range(2)]
+    finally:
+        torch.set_num_threads(threads)
+    from stable_baselines3 import PPO
+
+    a, b = (PPO.load(r).policy.state_dict() for r in runs)
+    assert all(torch.equal(a[k], b[k]) for k in a)
+    ea, eb = (np.load(r.parent / "evaluations.npz") for r in runs)
+    assert np.array_equal(ea["results"], eb["results"])
