@@ -543,26 +543,14 @@ def load_config(algo: str, path: str | Path | None = None, env_id: str = ENV_ID)
 
 
 def parse_env_kwargs(pairs: Sequence[str]) -> dict[str, Any]:
-    """``["map=caves", "map_size=20"]`` -> ``{"map": "caves", "map_size": 20}``.
-
-    Each value goes through ``yaml.safe_load`` (numbers, lists, booleans; never ``eval``).
+    """``["map=caves", "map_size=20"]`` -> ``{"map": "caves", "map_size": 20}`` (YAML values).
 
     Raises:
         ValueError: a pair without ``=``, an empty key, or a value YAML cannot read.
     """
-    import yaml
+    from planners.cli import parse_key_values
 
-    out: dict[str, Any] = {}
-    for pair in pairs:
-        key, sep, text = pair.partition("=")
-        key = key.strip()
-        if not sep or not key:
-            raise ValueError(f"--env-kwargs: expected KEY=VALUE, got {pair!r}")
-        try:
-            out[key] = yaml.safe_load(text)
-        except yaml.YAMLError as err:
-            raise ValueError(f"--env-kwargs: cannot read the value of {key!r}: {err}") from None
-    return out
+    return parse_key_values(pairs, option="--env-kwargs")
 
 
 def check_env_kwargs(env_kwargs: Mapping[str, Any]) -> None:

@@ -19,27 +19,8 @@ DEFAULT_MAP = "paper_50x50"
 DEFAULT_PLOT = Path("out/evaluate.png")
 
 
-def _point(text: str) -> tuple[float, float]:
-    try:
-        x, y = (float(v) for v in text.split(","))
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"expected X,Y in metres (e.g. 3.5,0.5), got {text!r}"
-        ) from None
-    return (x, y)
-
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
-    return value
-
-
 def build_parser() -> argparse.ArgumentParser:
+    from planners.cli import key_value, point, positive_int
     from planners.policies import POLICIES
 
     p = argparse.ArgumentParser(
@@ -58,12 +39,21 @@ def build_parser() -> argparse.ArgumentParser:
         default=DEFAULT_MAP,
         help="map file, shipped map name, or generator family (caves, rectangles, ...)",
     )
-    p.add_argument("--start", type=_point, help="start X,Y in metres")
-    p.add_argument("--goal", type=_point, help="goal X,Y in metres")
-    p.add_argument("--episodes", type=_positive_int, default=5)
+    p.add_argument("--map-size", type=positive_int, help="cells per side of generated maps")
+    p.add_argument(
+        "--env",
+        type=key_value,
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="any other env keyword (value read as YAML), e.g. --env n_beams=180",
+    )
+    p.add_argument("--start", type=point, help="start X,Y in metres")
+    p.add_argument("--goal", type=point, help="goal X,Y in metres")
+    p.add_argument("--episodes", type=positive_int, default=5)
     p.add_argument("--seed", type=int, default=0, help="episode i uses seed + i")
     p.add_argument("--robot", default="qbot2e", help="robot preset (qbot2e, paper)")
-    p.add_argument("--workers", type=_positive_int, default=1, help="parallel processes")
+    p.add_argument("--workers", type=positive_int, default=1, help="parallel processes")
     p.add_argument("--json", type=Path, help="write episodes and summary as JSON")
     p.add_argument("--csv", type=Path, help="write one row per episode as CSV")
     p.add_argument(
@@ -91,7 +81,9 @@ def main(argv: list[str] | None = None) -> int:
     import iacodwa_gym  # noqa: F401
     from planners.evaluation import EpisodeSpec, evaluate, format_table, summarise
 
-    env_kwargs: dict[str, Any] = {"map": args.map, "robot": args.robot}
+    env_kwargs: dict[str, Any] = {"map": args.map, "robot": args.robot, **dict(args.env)}
+    if args.map_size is not None:
+        env_kwargs["map_size"] = args.map_size
     if args.start is not None:
         env_kwargs["start"] = args.start
     if args.goal is not None:

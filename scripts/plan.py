@@ -19,23 +19,9 @@ from typing import Any
 
 import numpy as np
 
+from planners.cli import nonneg_int, point, positive_int
 from planners.grid_search import read_scen
 from planners.registry import format_table, planner_names, run_scenarios, run_trials
-
-
-def _point(text: str) -> tuple[float, float]:
-    parts = text.split(",")
-    try:
-        if len(parts) != 2:
-            raise ValueError
-        x, y = (float(p) for p in parts)
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"expected two numbers 'X,Y' in metres, got {text!r}"
-        ) from None
-    if not (np.isfinite(x) and np.isfinite(y)):
-        raise argparse.ArgumentTypeError(f"coordinates must be finite, got {text!r}")
-    return (x, y)
 
 
 def _param(text: str) -> tuple[str, Any]:
@@ -47,26 +33,6 @@ def _param(text: str) -> tuple[str, Any]:
     except (ValueError, SyntaxError):
         parsed = value  # a bare word, e.g. heuristic=goal
     return key.strip(), parsed
-
-
-def _positive(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
-    return v
-
-
-def _nonneg(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}") from None
-    if v < 0:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}")
-    return v
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -85,10 +51,10 @@ def build_parser() -> argparse.ArgumentParser:
         help="map file or shipped map name (default with --scen: the"
         " scenario's map beside the .scen file)",
     )
-    p.add_argument("--start", type=_point, help="X,Y in metres (default: the map's)")
-    p.add_argument("--goal", type=_point, help="X,Y in metres (default: the map's)")
-    p.add_argument("--runs", type=_positive, default=1, help="seeded runs (seeds S, S+1, ...)")
-    p.add_argument("--seed", type=_nonneg, default=0, help="first seed")
+    p.add_argument("--start", type=point, help="X,Y in metres (default: the map's)")
+    p.add_argument("--goal", type=point, help="X,Y in metres (default: the map's)")
+    p.add_argument("--runs", type=positive_int, default=1, help="seeded runs (seeds S, S+1, ...)")
+    p.add_argument("--seed", type=nonneg_int, default=0, help="first seed")
     p.add_argument(
         "--corner-cutting",
         action="store_true",
@@ -115,7 +81,7 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="FILE.scen",
         help="run a Moving AI scenario file instead of one query",
     )
-    p.add_argument("--limit", type=_positive, metavar="K", help="first K scenario lines only")
+    p.add_argument("--limit", type=positive_int, metavar="K", help="first K scenario lines only")
     return p
 
 

@@ -18,17 +18,9 @@ import sys
 from pathlib import Path
 
 
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
-    return value
-
-
 def build_parser() -> argparse.ArgumentParser:
+    from planners.cli import positive_int
+
     p = argparse.ArgumentParser(
         description="Train PPO / SAC on IndoorAGV-v0.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
@@ -43,12 +35,12 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="KEY=VALUE",
         help="env keywords over the config's (values read as YAML), e.g. map=caves map_size=20",
     )
-    p.add_argument("--timesteps", type=_positive_int, help="total steps (default: the config's)")
+    p.add_argument("--timesteps", type=positive_int, help="total steps (default: the config's)")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--n-envs", type=_positive_int, help="parallel envs (default: the config's)")
+    p.add_argument("--n-envs", type=positive_int, help="parallel envs (default: the config's)")
     p.add_argument("--vec-env", choices=["subproc", "dummy"], help="default: the config's")
-    p.add_argument("--eval-freq", type=_positive_int, help="steps between evaluations")
-    p.add_argument("--eval-episodes", type=_positive_int, help="episodes per evaluation")
+    p.add_argument("--eval-freq", type=positive_int, help="steps between evaluations")
+    p.add_argument("--eval-episodes", type=positive_int, help="episodes per evaluation")
     p.add_argument("--out", type=Path, help="run directory (default: runs/<algo>)")
     p.add_argument("--resume", type=Path, help="model .zip to continue training from")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")

@@ -166,3 +166,37 @@ def test_bad_cli_input_exits_with_a_clear_message(argv, message, capsys):
 def test_bad_env_arguments_fail_before_any_episode(argv, message, capsys):
     assert evaluate.main([*argv, "--no-progress"]) == 2
     assert message in capsys.readouterr().err
+
+
+def test_map_size_and_env_keywords_reach_the_env(tmp_path):
+    out = tmp_path / "e.json"
+    rc = evaluate.main(
+        [
+            "--policy",
+            "random",
+            "--map",
+            "caves",
+            "--map-size",
+            "16",
+            "--env",
+            "n_beams=32",
+            "--env",
+            "goal_tolerance=0.3",
+            "--episodes",
+            "1",
+            "--no-progress",
+            "--json",
+            str(out),
+        ]
+    )
+    assert rc == 0
+    doc = json.loads(out.read_text())
+    assert doc["env"]["map_size"] == 16 and doc["env"]["n_beams"] == 32
+    assert doc["env"]["goal_tolerance"] == 0.3
+
+
+def test_bad_env_keyword_is_named(capsys):
+    assert evaluate.main(["--env", "n_beems=3", "--no-progress"]) == 2
+    assert "n_beems" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        evaluate.main(["--env", "no-equals-sign"])
