@@ -107,7 +107,8 @@ class DWAConfig:
             clear over the whole forecast period (then dist = v T). "braking": Fox, Burgard
             and Thrun's reading, dist = the free arc before the first contact, admissible when
             ``v <= sqrt(2 dist dec_v)``: the robot can still stop on that arc, even if holding
-            the velocity for the whole period would hit something.
+            the velocity for the whole period would hit something. A body that already
+            touches (clearance <= 0) may take arcs that get no closer.
     """
 
     improved: bool = False
@@ -457,9 +458,14 @@ def admissible(
         dist = np.abs(v) * config.dt * (c.shape[1] - 1)
         return free & (v <= np.sqrt(2.0 * dist * config.dec_v) + 1e-12)
     # "braking": dist = the free arc before the first contact (all steps when none).
+    # Already touching (clearance <= 0 now, e.g. inside the margin the caller added to the
+    # radius): "free" means getting no closer than now, so the robot can back off or turn
+    # instead of freezing.
+    touching = c[:, :1] <= 0.0
+    ok = np.where(touching, c[:, 1:] >= c[:, :1] - 1e-9, ok)
     steps_free = np.where(ok.all(axis=1), ok.shape[1], np.argmin(ok, axis=1))
     dist = np.abs(v) * config.dt * steps_free
-    return (c[:, 0] > 0.0) & (v <= np.sqrt(2.0 * dist * config.dec_v) + 1e-12)
+    return v <= np.sqrt(2.0 * dist * config.dec_v) + 1e-12
 
 
 # --------------------------------------------------------------------------- terms

@@ -94,7 +94,9 @@ class FusionConfig:
         safety_reference: "body" or "centre": where Eq. (24)'s R is measured from (the
             DWA's ``safety_reference``).
         body_margin: metres added to the robot's radius in the DWA (its ``robot_radius``), for
-            the mismatch between the rollouts of Eq. (18) and the simulated body.
+            the mismatch between the rollouts of Eq. (18) and the simulated body. While the
+            robot is inside that margin, its sub-goal is a point 0.2 m up the distance field
+            (backing off), so that it does not freeze facing the obstacle.
         admissibility: the DWA's reading of Eq. (21), "whole" or "braking" (``DWAConfig``).
         turn_eval: with ``horizon="adaptive"``, also score earlier when a turn is needed.
         turn_rate_cap: rad/s, an upper bound on the DWA's turn rate (None: the robot's).
@@ -530,6 +532,13 @@ class FusionPolicy(Policy):
         scan = None
         if self.config.obstacles == "scan":
             scan = np.asarray(self.info["scan_points"])[np.asarray(self.info["scan_hit"])]
+        if self.config.body_margin > 0 and scan is None:
+            # Inside the margin: back off up the distance field before going on (every arc
+            # towards the sub-goal would get closer, so the DWA could only turn in place).
+            r = self.dwa.config.robot_radius
+            if float(self.grid.distance_field(pose[None, :2])[0]) <= r + 0.005:
+                goal = push_clear(self.grid, pose[:2], r + 0.1, step=0.05, iters=4)
+                next_goal = None
         decision = self.dwa.step(
             pose, velocity, goal, scan_points=scan, next_goal=next_goal, route=self.route,
             eval_time=self._eval_time(goal, pose),
