@@ -654,3 +654,21 @@ def test_safety_reference_centre_measures_eq_24_from_the_centre():
     assert tc[i] == pytest.approx(0.5, abs=0.02)
     with pytest.raises(ValueError, match="safety_reference"):
         DWAConfig(safety_reference="wheels")
+
+
+def test_braking_admissibility_lets_a_touching_body_back_off():
+    # Body clearance 0 now (radius 0.5 m, centre 0.5 m from the wall at x = 11): arcs towards
+    # the wall are inadmissible, arcs away from it (or turning in place) are not.
+    grid = grid_with([(11, 12, 0, 20)])
+    cfg = DWAConfig(robot_radius=0.5, admissibility="braking", a_v=1.0)
+    pose = np.array([10.5, 10.0, 0.0])
+    towards = rollout(pose, np.array([[0.1, 0.0]]), cfg.dt, cfg.n_steps)
+    away = rollout(pose[[0, 1]].tolist() + [math.pi], np.array([[0.1, 0.0]]), cfg.dt, cfg.n_steps)
+    samples = np.array([[0.1, 0.0]])
+    for traj, expected in ((towards, False), (away, True)):
+        clear = clearance_from_grid(grid, traj[:, :, :2], cfg.robot_radius)
+        assert clear[0, 0] <= 0.0
+        assert admissible(samples, clear, cfg).tolist() == [expected]
+    whole = cfg.replace(admissibility="whole")
+    clear = clearance_from_grid(grid, away[:, :, :2], cfg.robot_radius)
+    assert admissible(samples, clear, whole).tolist() == [False]
