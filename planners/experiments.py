@@ -160,6 +160,7 @@ DWA_TASKS: dict[str, str] = {
 }
 
 GOAL_TOLERANCE = 0.05  # metres: Section 6.2, "less than 0.05 m"
+NEAR_GOAL = 0.2  # metres: "came near the goal" column of Tables 3-4 (the env's default tolerance)
 
 
 def iacodwa_planner() -> tuple[str, dict[str, Any]]:
@@ -907,6 +908,7 @@ def _planner_row_runs(
             "reason": "goal" if res.found else "no path",
         }
         if res.found:
+            rec["closest_m"] = 0.0
             rec.update(path_metrics(res.path, grid, robot_radius=radius))
             rec["trajectory"] = np.asarray(res.path).tolist()
             rec["global_path"] = rec["trajectory"]
@@ -933,6 +935,8 @@ def _summarise_rows(episodes: list[dict[str, Any]]) -> dict[str, Any]:
         "reached": len(ok),
         "collisions": sum(bool(e.get("collision")) for e in episodes),
         "timeouts": sum(e.get("reason") == "timeout" for e in episodes),
+        # Runs whose path came within NEAR_GOAL of the goal (reached or not).
+        "near_goal": sum(e.get("closest_m", math.inf) <= NEAR_GOAL for e in episodes),
     }
     for metric, larger in _FUSION_METRICS:
         row[metric] = _stats((e.get(metric) for e in ok), larger_better=larger)
@@ -984,6 +988,13 @@ def fusion_experiment(cfg: ReproConfig, table: str) -> dict[str, Any]:
         for i in range(n)
     ]
     episodes = evaluate(specs, workers=cfg.workers)
+    for e in episodes:
+        traj = np.asarray(e.get("trajectory") or np.zeros((0, 2)), dtype=float)
+        e["closest_m"] = (
+            float(np.hypot(traj[:, 0] - goal[0], traj[:, 1] - goal[1]).min())
+            if len(traj)
+            else math.inf
+        )
     by_label: dict[str, list[dict[str, Any]]] = {}
     for label, kind, name, params in spec_rows:
         if kind == "policy":
@@ -1005,6 +1016,7 @@ def fusion_experiment(cfg: ReproConfig, table: str) -> dict[str, Any]:
                 shown + (" (path)" if kind == "planner" else ""),
                 f"{r['reached']}/{r['runs']}",
                 "-" if kind == "planner" else str(r["collisions"]),
+                "-" if kind == "planner" else f"{r['near_goal']}/{r['runs']}",
                 _fmt(r["path_length"]["best"], ".2f"),
                 _fmt(r["path_length"]["mean"], ".2f"),
                 _fmt(r["turns"]["best"], ".0f"),
@@ -1018,19 +1030,21 @@ def fusion_experiment(cfg: ReproConfig, table: str) -> dict[str, Any]:
         )
         csv_rows.append(
             [label, name, kind, r["reached"], r["runs"], r["collisions"], r["timeouts"]]
+            + [r["near_goal"]]
             + [r[m][s] for m, _ in _FUSION_METRICS for s in ("best", "worst", "mean")]
         )
         for e in by_label[label]:
             run_rows.append(
                 [label, name, e["seed"], e["success"], e.get("collision"), e.get("reason")]
                 + [e.get(m) for m, _ in _FUSION_METRICS]
-                + [e.get("replans", "")]
+                + [e.get("replans", ""), e.get("closest_m")]
             )
     headers = [
         "algorithm",
         "registry name",
         "reached",
         "collisions",
+        f"within {NEAR_GOAL:g} m",
         "length m best",
         "length m mean",
         "turns best",
@@ -1041,9 +1055,16 @@ def fusion_experiment(cfg: ReproConfig, table: str) -> dict[str, Any]:
         "min clearance m mean",
         "time s mean",
     ]
-    csv_headers = ["algorithm", "name", "kind", "reached", "runs", "collisions", "timeouts"] + [
-        f"{m}_{s}" for m, _ in _FUSION_METRICS for s in ("best", "worst", "mean")
-    ]
+    csv_headers = [
+        "algorithm",
+        "name",
+        "kind",
+        "reached",
+        "runs",
+        "collisions",
+        "timeouts",
+        "near_goal",
+    ] + [f"{m}_{s}" for m, _ in _FUSION_METRICS for s in ("best", "worst", "mean")]
     number = "3" if table == "table3" else "4"
     where = f"`{map_name}`" + (f" task `{task}`" if task else "")
     caption = (
@@ -1054,7 +1075,9 @@ def fusion_experiment(cfg: ReproConfig, table: str) -> dict[str, Any]:
         " scored with `path_metrics` on the raw map. Geometric columns are over the runs that"
         ' reached the goal (best = the article\'s "optimal value of the 20 times");'
         f" clearance = distance from the {robot.radius:g} m body to the nearest obstacle"
-        " (negative = overlap); heading change = total |heading change| along the path."
+        " (negative = overlap); heading change = total |heading change| along the path;"
+        f' "within {NEAR_GOAL:g} m" = runs whose path came that close to the goal, reached or'
+        " not."
     )
     if cfg.quick and table == "table4":
         caption += " QUICK MODE: a 20x20 map stands in for the 50x50 map."
@@ -1063,7 +1086,7 @@ def fusion_experiment(cfg: ReproConfig, table: str) -> dict[str, Any]:
         cfg.out / "tables" / f"{table}_runs.csv",
         ["algorithm", "name", "seed", "success", "collision", "reason"]
         + [m for m, _ in _FUSION_METRICS]
-        + ["replans"],
+        + ["replans", "closest_to_goal_m"],
         run_rows,
     )
     fig_name = f"fig{10 if table == 'table3' else 11}_{map_name}.png"
@@ -1275,7 +1298,9 @@ def _movingai_task(item: tuple[str, str, str, list[int], int]) -> dict[str, Any]
         }
         if res.found and sc.optimal_length > 0:
             rec["ratio"] = float(res.length) / grid.resolution / sc.optimal_length
-            grid_len = _octile_length(res.grid_path) if len(res.grid_path) else None
+            # Theta* and the visibility graph report sparse vertices, not a grid path.
+            grid_path = planner_name not in ("theta", "visibility") and len(res.grid_path)
+            grid_len = _octile_length(res.grid_path) if grid_path else None
             if grid_len is not None:
                 rec["grid_ratio"] = grid_len / sc.optimal_length
         records.append(rec)

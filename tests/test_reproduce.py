@@ -147,7 +147,7 @@ def test_quick_fusion_tables_are_sane(quick: Path) -> None:
         assert list(rows) == labels
         straight = math.hypot(goal_xy[0] - start_xy[0], goal_xy[1] - start_xy[1])
         for label, r in rows.items():
-            assert 0 <= int(r["reached"]) <= int(r["runs"]) == 2
+            assert 0 <= int(r["reached"]) <= int(r["near_goal"]) <= int(r["runs"]) == 2
             if int(r["reached"]):
                 assert _num(r["path_length_best"]) >= straight - 0.06, (table, label)
                 assert _num(r["turns_best"]) >= 0
