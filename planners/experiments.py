@@ -1893,7 +1893,9 @@ def _code_state() -> dict[str, Any]:
     )
     return {
         "git_commit": _git_commit(),
-        "modified_files": [line[3:] for line in changed.splitlines() if line.strip()],
+        "modified_files": [
+            line.split(maxsplit=1)[1] for line in changed.splitlines() if line.strip()
+        ],
     }
 
 
