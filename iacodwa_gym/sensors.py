@@ -24,6 +24,7 @@ import numpy as np
 from numba import njit
 
 from iacodwa_gym.maps import OccupancyGrid
+from iacodwa_gym.maps import _blocked as _blocked_rc
 
 
 class SensorConfigError(ValueError):
@@ -258,10 +259,7 @@ def scan_points(pose: Any, rel_angles: np.ndarray, ranges: np.ndarray) -> np.nda
 @njit(cache=True)
 def _blocked(cells: np.ndarray, i: int, j: int) -> bool:
     """Cell at column i, row j counted from the bottom; outside the map is blocked."""
-    h, w = cells.shape
-    if i < 0 or i >= w or j < 0 or j >= h:
-        return True
-    return cells[h - 1 - j, i]
+    return _blocked_rc(cells, cells.shape[0] - 1 - j, i)
 
 
 @njit(cache=True)
