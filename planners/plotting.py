@@ -23,14 +23,21 @@ COLOURS = (
 )
 
 
-def draw_grid(ax: Any, grid: OccupancyGrid) -> None:
-    """Blocked cells in dark grey, in world coordinates (metres)."""
+def draw_grid(ax: Any, grid: OccupancyGrid, cmap: str = "Greys", vmax: float = 1.4) -> None:
+    """Blocked cells in dark grey, in world coordinates (metres), row 0 at the top.
+
+    Args:
+        ax: a matplotlib Axes.
+        grid: the map.
+        cmap: colour map of the cells (0 free, 1 blocked).
+        vmax: top of the colour scale; above 1 a blocked cell is drawn lighter than black.
+    """
     xmin, ymin, xmax, ymax = grid.bounds
     ax.imshow(
         grid.cells,
-        cmap="Greys",
+        cmap=cmap,
         vmin=0,
-        vmax=1.4,
+        vmax=vmax,
         origin="upper",
         extent=(xmin, xmax, ymin, ymax),
         interpolation="nearest",

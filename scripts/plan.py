@@ -173,17 +173,10 @@ def plot_report(grid: Any, report: dict[str, Any], out: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from planners.plotting import draw_grid
+
     fig, (ax, axc) = plt.subplots(1, 2, figsize=(12, 5.5))
-    xmin, ymin, xmax, ymax = grid.bounds
-    ax.imshow(
-        grid.cells,
-        cmap="Greys",
-        origin="upper",
-        extent=(xmin, xmax, ymin, ymax),
-        vmin=0,
-        vmax=1.4,
-        interpolation="nearest",
-    )
+    draw_grid(ax, grid)
     found = [r for r in report["runs"] if r["status"] == "found"]
     best = min(found, key=lambda r: r["length"]) if found else None
     for r in found:
@@ -206,8 +199,6 @@ def plot_report(grid: Any, report: dict[str, Any], out: Path) -> None:
     ax.plot(*report["goal"], "s", color="tab:purple", ms=8, label="goal")
     cc = report["params"].get("corner_cutting", False)
     ax.set_title(f"{report['planner']} on {report['map']} (corner cutting {'on' if cc else 'off'})")
-    ax.set_xlabel("x / m")
-    ax.set_ylabel("y / m")
     ax.legend(loc="best", fontsize=8)
     curves = [r for r in report["runs"] if r["history"]]
     for r in curves:

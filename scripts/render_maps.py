@@ -42,19 +42,12 @@ def render(grid: OccupancyGrid, path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    xmin, ymin, xmax, ymax = grid.bounds
+    from planners.plotting import draw_grid
+
     w_m, h_m = grid.size_m
     scale = 4.5 / max(w_m, h_m)
     fig, ax = plt.subplots(figsize=(w_m * scale + 2.2, h_m * scale + 0.7), dpi=100)
-    ax.imshow(
-        grid.cells,
-        cmap="gray_r",
-        vmin=0,
-        vmax=1.25,
-        extent=(xmin, xmax, ymin, ymax),
-        origin="upper",
-        interpolation="nearest",
-    )
+    draw_grid(ax, grid, cmap="gray_r", vmax=1.25)
     colours = ["tab:orange", "tab:purple", "tab:cyan", "tab:olive", "tab:pink"]
     m = grid.meta
     for k, (task, (s, g)) in enumerate(m.tasks.items()):
