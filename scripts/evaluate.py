@@ -20,7 +20,7 @@ DEFAULT_PLOT = Path("out/evaluate.png")
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from planners.cli import key_value, point, positive_int
+    from planners.cli import key_value, nonneg_int, point, positive_int
     from planners.policies import POLICIES
 
     p = argparse.ArgumentParser(
@@ -51,7 +51,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--start", type=point, help="start X,Y in metres")
     p.add_argument("--goal", type=point, help="goal X,Y in metres")
     p.add_argument("--episodes", type=positive_int, default=5)
-    p.add_argument("--seed", type=int, default=0, help="episode i uses seed + i")
+    p.add_argument("--seed", type=nonneg_int, default=0, help="episode i uses seed + i")
     p.add_argument("--robot", default="qbot2e", help="robot preset (qbot2e, paper)")
     p.add_argument("--workers", type=positive_int, default=1, help="parallel processes")
     p.add_argument("--json", type=Path, help="write episodes and summary as JSON")

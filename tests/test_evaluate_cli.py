@@ -144,6 +144,7 @@ def test_video_gif(tmp_path):
         (["--start", "1;2"], "expected X,Y in metres"),
         (["--goal", "a,b"], "expected X,Y in metres"),
         (["--episodes", "0"], "positive integer"),
+        (["--seed", "-3"], "argument --seed: expected an integer >= 0"),
         (["--policy", "ppo", "--model", "no/such/model.zip"], "file not found"),
     ],
 )
