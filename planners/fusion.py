@@ -54,6 +54,7 @@ import numpy as np
 
 from iacodwa_gym.maps import OccupancyGrid
 from planners.dwa import DWAConfig, DWAPlanner
+from planners.grid_search import check_bool, check_number
 from planners.policies import Policy
 
 _HORIZONS = ("fixed", "adaptive")
@@ -128,49 +129,49 @@ class FusionConfig:
     turn_rate_cap: float | None = None
 
     def __post_init__(self) -> None:
-        if self.route not in ("key_nodes", "corners"):
-            raise ValueError(
-                f"FusionConfig.route must be 'key_nodes' or 'corners', got {self.route!r}"
-            )
-        if self.obstacles not in ("map", "scan"):
-            raise ValueError(
-                f"FusionConfig.obstacles must be 'map' or 'scan', got {self.obstacles!r}"
-            )
-        if self.horizon not in _HORIZONS:
-            raise ValueError(
-                f"FusionConfig.horizon must be one of {_HORIZONS}, got {self.horizon!r}"
-            )
-        if self.advance not in _ADVANCES:
-            raise ValueError(
-                f"FusionConfig.advance must be one of {_ADVANCES}, got {self.advance!r}"
-            )
+        me = "FusionConfig"
+        choices = (
+            ("route", ("key_nodes", "corners")),
+            ("obstacles", ("map", "scan")),
+            ("horizon", _HORIZONS),
+            ("advance", _ADVANCES),
+            ("admissibility", ("whole", "braking")),
+            ("safety_reference", ("body", "centre")),
+        )
+        for name, valid in choices:
+            if getattr(self, name) not in valid:
+                raise ValueError(
+                    f"{me}.{name} must be one of {valid}, got {getattr(self, name)!r}"
+                )
+        for name in ("improved_dwa", "turn_eval"):
+            check_bool(me, name, getattr(self, name))
         for name in ("switch_radius", "stuck_time", "progress_epsilon", "sight_radius",
                      "min_eval_time"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise ValueError(f"FusionConfig.{name} must be a positive number, got {value!r}")
-        if self.admissibility not in ("whole", "braking"):
-            raise ValueError(
-                "FusionConfig.admissibility must be 'whole' or 'braking',"
-                f" got {self.admissibility!r}"
-            )
-        if self.safety_reference not in ("body", "centre"):
-            raise ValueError(
-                "FusionConfig.safety_reference must be 'body' or 'centre',"
-                f" got {self.safety_reference!r}"
-            )
-        if not (isinstance(self.corner_turn_rate, (int, float)) and 0 < self.corner_turn_rate <= 1):
-            raise ValueError(
-                f"FusionConfig.corner_turn_rate must lie in (0, 1], got {self.corner_turn_rate!r}"
-            )
+            check_number(me, name, getattr(self, name), low=0.0, low_open=True)
+        check_number(me, "corner_turn_rate", self.corner_turn_rate, low=0.0, high=1.0,
+                     low_open=True)
         for name in ("route_clearance", "sight_clearance", "corner_tolerance", "body_margin"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
-                raise ValueError(f"FusionConfig.{name} must be a number >= 0, got {value!r}")
+            check_number(me, name, getattr(self, name), low=0.0)
         for name in ("stuck_steps", "max_replans"):
             value = getattr(self, name)
-            if not isinstance(value, int) or value < 0:
-                raise ValueError(f"FusionConfig.{name} must be an integer >= 0, got {value!r}")
+            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                raise ValueError(f"{me}.{name} must be an integer >= 0, got {value!r}")
+        if self.turn_rate_cap is not None:
+            check_number(me, "turn_rate_cap", self.turn_rate_cap, low=0.0, low_open=True)
+        dwa_fields = {f.name for f in dataclasses.fields(DWAConfig)} - {"improved"}
+        unknown = sorted(set(self.dwa_params) - dwa_fields)
+        if unknown:
+            raise ValueError(
+                f"{me}.dwa_params: unknown DWAConfig field(s) {unknown} (Eq. 23 or 26 is"
+                f" improved_dwa); valid: {sorted(dwa_fields)}"
+            )
+        if self.planner is not None:
+            from planners.registry import make_planner
+
+            try:  # an unknown planner name or parameter fails here, not at the first reset
+                make_planner(self.planner, **self.planner_params)
+            except ValueError as err:
+                raise ValueError(f"{me}.planner: {err}") from None
 
 
 # The tracking refinements shared by every fusion preset (docs/DWA.md, "Fusion"); the presets

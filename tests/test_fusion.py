@@ -150,6 +150,26 @@ def test_new_options_are_validated():
         FusionConfig(route_clearance=-0.1)
 
 
+def test_planner_dwa_params_and_types_are_checked_at_construction():
+    with pytest.raises(ValueError, match="FusionConfig.planner: unknown planner 'nope'"):
+        FusionConfig(planner="nope")
+    with pytest.raises(ValueError, match=r"FusionConfig.planner: .*unknown parameter\(s\) Rr"):
+        make_fusion_policy("iacodwa", planner_params={"Rr": 0.5})
+    with pytest.raises(ValueError, match=r"dwa_params: unknown DWAConfig field\(s\) \['v_maxx'\]"):
+        FusionConfig(dwa_params={"v_maxx": 1.0})
+    with pytest.raises(ValueError, match="improved_dwa"):
+        FusionConfig(dwa_params={"improved": True})
+    with pytest.raises(ValueError, match="turn_rate_cap"):
+        FusionConfig(turn_rate_cap=-1.0)
+    with pytest.raises(ValueError, match="improved_dwa must be True or False"):
+        FusionConfig(improved_dwa="yes")
+    with pytest.raises(ValueError, match="switch_radius must be a number"):
+        FusionConfig(switch_radius=True)
+    with pytest.raises(ValueError, match="stuck_steps"):
+        FusionConfig(stuck_steps=2.5)
+    assert FusionConfig(planner=None, planner_params={"anything": 1}).planner is None
+
+
 def test_iacodwa_uses_the_recommended_iaco_variant():
     from planners.fusion import PRESETS
 
