@@ -140,14 +140,9 @@ def summarise(episodes: Iterable[dict[str, Any]]) -> dict[str, dict[str, Any]]:
             if len(values) == 0:
                 row[metric] = {"best": math.nan, "mean": math.nan, "worst": math.nan}
                 continue
-            best, worst = (
-                (values.max(), values.min())
-                if larger_better
-                else (
-                    values.min(),
-                    values.max(),
-                )
-            )
+            best, worst = values.min(), values.max()
+            if larger_better:
+                best, worst = worst, best
             row[metric] = {"best": float(best), "mean": float(values.mean()), "worst": float(worst)}
         summary[name] = row
     return summary

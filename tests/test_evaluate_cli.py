@@ -201,3 +201,18 @@ def test_bad_env_keyword_is_named(capsys):
     assert "n_beems" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         evaluate.main(["--env", "no-equals-sign"])
+
+
+def test_summarise_best_is_the_min_or_the_max_by_metric():
+    from planners.evaluation import summarise
+
+    base = {"policy": "p", "collision": False, "reason": "goal"}
+    eps = [
+        {**base, "success": True, "path_length": 3.0, "min_clearance": 0.1},
+        {**base, "success": True, "path_length": 5.0, "min_clearance": 0.3},
+        {**base, "success": False, "reason": "timeout", "path_length": 1.0, "min_clearance": 0.9},
+    ]
+    row = summarise(eps)["p"]
+    assert row["path_length"] == {"best": 3.0, "mean": 4.0, "worst": 5.0}
+    assert row["min_clearance"]["best"] == 0.3 and row["min_clearance"]["worst"] == 0.1
+    assert row["successes"] == 2 and row["timeouts"] == 1
