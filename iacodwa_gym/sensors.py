@@ -122,8 +122,8 @@ class SensorConfig:
         """Noise-free ranges and hit points from ``pose = (x, y, theta)``.
 
         Returns:
-            ranges: (n_beams,) metres, in [min_range, max_range] (0 if the pose is in a
-                blocked cell).
+            ranges: (n_beams,) metres, in [min_range, max_range] (``min_range``, so 0 for
+                the lidar, if the pose is in a blocked cell).
             points: (n_beams, 2) world points at those ranges along the beams.
         """
         x, y, theta = (float(v) for v in pose)
