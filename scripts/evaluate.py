@@ -79,7 +79,7 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"--model: file not found: {args.model}")
 
     import iacodwa_gym  # noqa: F401
-    from planners.evaluation import EpisodeSpec, evaluate, format_table, summarise
+    from planners.evaluation import EpisodeSpec, evaluate, format_table, summarise, to_json
 
     env_kwargs: dict[str, Any] = {"map": args.map, "robot": args.robot, **dict(args.env)}
     if args.map_size is not None:
@@ -145,7 +145,7 @@ def main(argv: list[str] | None = None) -> int:
             "summary": summary,
         }
         args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(doc, indent=1, default=float))
+        args.json.write_text(json.dumps(to_json(doc), indent=1, allow_nan=False))
         print(f"json: {args.json}")
     if args.csv:
         scalar = [k for k, v in episodes[0].items() if isinstance(v, (int, float, str, bool))]

@@ -216,3 +216,27 @@ def test_summarise_best_is_the_min_or_the_max_by_metric():
     assert row["path_length"] == {"best": 3.0, "mean": 4.0, "worst": 5.0}
     assert row["min_clearance"]["best"] == 0.3 and row["min_clearance"]["worst"] == 0.1
     assert row["successes"] == 2 and row["timeouts"] == 1
+
+
+def test_json_is_strict_when_no_episode_succeeds(tmp_path):
+    out = tmp_path / "e.json"
+    rc = evaluate.main(
+        [
+            "--policy",
+            "random",
+            "--map",
+            "paper_50x50",
+            "--episodes",
+            "1",
+            "--env",
+            "max_steps=5",
+            "--no-progress",
+            "--json",
+            str(out),
+        ]
+    )
+    assert rc == 0
+    text = out.read_text()
+    assert "NaN" not in text and "Infinity" not in text
+    summary = json.loads(text)["summary"]["random"]
+    assert summary["successes"] == 0 and summary["path_length"]["best"] is None
