@@ -1753,6 +1753,12 @@ def _is_speed_leaf(key: str) -> bool:
     )
 
 
+def _speed_value(v: Any) -> str:
+    if isinstance(v, float):
+        return f"{v:.0f}" if abs(v) >= 1000 else f"{v:.4g}"
+    return str(v)
+
+
 def speed_markdown(report: dict[str, Any]) -> str:
     """Markdown tables of the speed figures in a ``scripts/benchmark.py`` JSON report.
 
@@ -1775,7 +1781,7 @@ def speed_markdown(report: dict[str, Any]) -> str:
         unit = body.get("unit")
         text = f"**{suite}**" + (f" ({unit})" if isinstance(unit, str) else "")
         if leaves:
-            rows = [[f"`{k}`", f"{v:.4g}" if isinstance(v, float) else str(v)] for k, v in leaves]
+            rows = [[f"`{k}`", _speed_value(v)] for k, v in leaves]
             text += "\n\n" + markdown_table(["figure", "value"], rows)
         summary = body.get("targets_summary")
         if isinstance(summary, list) and summary:
@@ -1854,6 +1860,11 @@ def fill_docs_from_tables(out: Path) -> dict[str, list[str]]:
         Per document, the names of the blocks that were filled.
     """
     out = Path(out)
+    bench, speed = out / "tables" / "benchmark.json", out / "tables" / "speed.md"
+    if bench.is_file() and speed.is_file():
+        # Re-render the speed figures from the kept JSON, under the original command line.
+        header = speed.read_text().split("\n", 1)[0]
+        speed.write_text(header + "\n\n" + speed_markdown(json.loads(bench.read_text())))
     blocks = {p.stem: p.read_text() for p in sorted((out / "tables").glob("*.md"))}
     aliases = {"dwa_sec6_2": "dwa"}  # table file -> block name
     for stem, name in aliases.items():
