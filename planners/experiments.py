@@ -786,6 +786,8 @@ def dwa_experiment(cfg: ReproConfig) -> dict[str, Any]:
         "min_clearance_worst_m",
         "final_distance_mean_m",
     ]
+    planner_name, planner_params = iacodwa_planner()
+    planner_args = "".join(f" {k}={v}" for k, v in planner_params.items())
     caption = (
         "Section 6.2 (DWA evaluation terms): `paper_env2_20x20`, "
         + _robot_text(get_preset("paper"))
@@ -793,8 +795,8 @@ def dwa_experiment(cfg: ReproConfig) -> dict[str, Any]:
         f" `planners.dwa.simulate` (no physics). {n} run(s) per row with a random initial"
         f" heading (seeds {cfg.seed}-{cfg.seed + n - 1}) plus one nominal run facing the first"
         " target. Length, time, turns and clearance over the runs that reached the goal;"
-        " final distance over all runs. Key nodes: IACO (R 0.5) on the map inflated by the"
-        " robot radius."
+        " final distance over all runs. Key nodes: the iacodwa preset's global planner"
+        f" (`{planner_name}`{planner_args}) on the map inflated by the robot radius."
     )
     tables = {
         "dwa": _write_table(cfg, "dwa_sec6_2", caption, headers, md_rows, csv_headers, csv_rows)
