@@ -1807,7 +1807,9 @@ def speed_benchmark(cfg: ReproConfig) -> dict[str, Any]:
     target = folder / "benchmark.json"
     args = [sys.executable, str(script), "--out", str(target)] + (["--quick"] if cfg.quick else [])
     try:
-        proc = subprocess.run(args, cwd=ROOT, capture_output=True, text=True, timeout=3600)
+        proc = subprocess.run(
+            args, cwd=ROOT, capture_output=True, text=True, timeout=300 if cfg.quick else 3600
+        )
     except (OSError, subprocess.SubprocessError) as err:
         return {"skipped": f"scripts/benchmark.py could not run: {err}"}
     if proc.returncode != 0 or not target.is_file():
