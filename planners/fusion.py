@@ -511,6 +511,13 @@ class FusionPolicy(Policy):
         psi = abs(float(_wrap_angle(math.atan2(a[1], a[0]) - pose[2])))
         limit = _turn_speed(psi, omega, tol)
         if next_goal is None:
+            # Final approach: a circular arc reaching a point d away at heading error psi has
+            # radius d / (2 sin psi); drive it no faster than the turn rate allows, so the
+            # robot does not sweep past a goal it must hit within a few centimetres.
+            s = math.sin(min(psi, math.pi / 2))
+            if s > 1e-6:
+                v_arc = omega * float(np.hypot(*a)) / (2.0 * s)
+                limit = v_arc if limit is None else min(limit, v_arc)
             return limit
         b = next_goal - goal
         na, nb = float(np.hypot(*a)), float(np.hypot(*b))

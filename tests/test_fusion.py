@@ -130,8 +130,12 @@ def test_episodes_are_deterministic_under_a_seed():
 
 
 def test_scan_based_tracking_reaches_the_goal():
-    env_kwargs = {"map": open_room(12, wall=(slice(0, 8), 6)), "start": (2.5, 9.5, 0.0),
-                  "goal": (10.5, 9.5), "n_beams": 90}
+    env_kwargs = {
+        "map": open_room(12, wall=(slice(0, 8), 6)),
+        "start": (2.5, 9.5, 0.0),
+        "goal": (10.5, 9.5),
+        "n_beams": 90,
+    }
     ep = run_episode(EpisodeSpec("astar-dwa", 0, env_kwargs, {"obstacles": "scan"}))
     assert ep["reason"] == "goal" and not ep["collision"]
 
@@ -314,3 +318,19 @@ def test_iacodwa_length_close_to_the_exact_shortest_path_on_paper_50x50():
     exact = make_planner("visibility").plan(load_map("paper_50x50"), grid_start, grid_goal)
     assert ep["reason"] == "goal"
     assert ep["path_length"] <= 1.08 * exact.length
+
+
+@pytest.mark.parametrize("name", ["astar-dwa", "iacodwa"])
+def test_final_approach_hits_a_goal_at_the_papers_tolerance(name):
+    # Table 3's task with the paper's robot (20 deg/s) and 0.05 m tolerance: without the
+    # final-approach speed limit the robot swept past this goal near the map's corner.
+    env_kwargs = {
+        "map": "aco_classic_20x20",
+        "start": (1.5, 0.5),
+        "goal": (18.5, 18.5),
+        "robot": "paper",
+        "goal_tolerance": 0.05,
+    }
+    for seed in (0, 3):
+        ep = run_episode(EpisodeSpec(name, seed, env_kwargs))
+        assert ep["reason"] == "goal", (seed, ep["reason"])
