@@ -22,7 +22,7 @@ from numba import njit
 from scipy import ndimage
 
 from iacodwa_gym import maps as _maps
-from iacodwa_gym.maps import MapError, OccupancyGrid
+from iacodwa_gym.maps import MapError, OccupancyGrid, bilinear_at
 from iacodwa_gym.metrics import trajectory_metrics
 from iacodwa_gym.robot import DiffDriveBody, RobotPreset, get_preset
 from iacodwa_gym.sensors import SensorConfig, cast_rays, endpoints_into, get_sensor
@@ -441,26 +441,6 @@ def _dijkstra(
 
 
 @njit(cache=True)
-def _bilinear_at(values: np.ndarray, s: float, ox: float, oy: float, x: float, y: float) -> float:
-    """Bilinear lookup; sample (r, c) sits at (ox + (c + .5) s, oy + (h - r - .5) s)."""
-    h, w = values.shape
-    u = (x - ox) / s - 0.5
-    v = (y - oy) / s - 0.5
-    u = min(max(u, 0.0), w - 1.0)
-    v = min(max(v, 0.0), h - 1.0)
-    c0 = min(int(math.floor(u)), max(w - 2, 0))
-    b0 = min(int(math.floor(v)), max(h - 2, 0))
-    fu = u - c0
-    fv = v - b0
-    c1 = min(c0 + 1, w - 1)
-    r0 = h - 1 - b0
-    r1 = max(r0 - 1, 0)
-    a = values[r0, c0] * (1.0 - fu) + values[r0, c1] * fu
-    b = values[r1, c0] * (1.0 - fu) + values[r1, c1] * fu
-    return a * (1.0 - fv) + b * fv
-
-
-@njit(cache=True)
 def point_clearance(
     cells: np.ndarray, res: float, ox: float, oy: float, x: float, y: float, limit: float
 ) -> float:
@@ -559,7 +539,7 @@ class GeodesicField:
 
     def at(self, x: float, y: float) -> float:
         """Geodesic distance at one world point, metres."""
-        return _bilinear_at(self.values, self.spacing, self.origin[0], self.origin[1], x, y)
+        return bilinear_at(self.values, self.spacing, self.origin[0], self.origin[1], x, y)
 
     def reaches(self, xy: Any) -> bool:
         """Whether a world point is within 1.5 samples of a sample connected to the goal."""
@@ -1060,7 +1040,7 @@ class IndoorAGVEnv(gym.Env):
         obs = self._observe(x, y, theta)
         # Reward terms.
         wts = self._w
-        g = _bilinear_at(self._geo_values, self._geo.spacing, self._ox, self._oy, x, y)
+        g = bilinear_at(self._geo_values, self._geo.spacing, self._ox, self._oy, x, y)
         progress = wts.progress * (self._g - g)
         self._g = g
         dist = math.hypot(self._gx - x, self._gy - y)

@@ -393,23 +393,40 @@ class DistanceField:
         return _bilinear(self.values, self.spacing, self.origin[0], self.origin[1], p)
 
 
-def _bilinear(values: np.ndarray, s: float, ox: float, oy: float, p: np.ndarray) -> np.ndarray:
+@njit(cache=True)
+def bilinear_at(values: np.ndarray, s: float, ox: float, oy: float, x: float, y: float) -> float:
+    """Bilinear lookup of one point in a lattice whose sample (r, c) sits at
+    (ox + (c + .5) s, oy + (h - r - .5) s); outside the lattice clamps to its edge."""
     h, w = values.shape
-    # Continuous sample coordinates: sample (r, c) sits at u = c, v = h-1-r.
-    u = (p[..., 0] - ox) / s - 0.5
-    v = (p[..., 1] - oy) / s - 0.5
-    u = np.clip(u, 0.0, w - 1.0)
-    v = np.clip(v, 0.0, h - 1.0)
-    c0 = np.minimum(np.floor(u).astype(np.int64), w - 2) if w > 1 else np.zeros_like(u, int)
-    r0b = np.minimum(np.floor(v).astype(np.int64), h - 2) if h > 1 else np.zeros_like(v, int)
+    u = (x - ox) / s - 0.5
+    v = (y - oy) / s - 0.5
+    u = min(max(u, 0.0), w - 1.0)
+    v = min(max(v, 0.0), h - 1.0)
+    c0 = min(int(math.floor(u)), max(w - 2, 0))
+    b0 = min(int(math.floor(v)), max(h - 2, 0))
     fu = u - c0
-    fv = v - r0b
-    r0 = h - 1 - r0b  # row of the lower sample
-    r1 = np.maximum(r0 - 1, 0)
-    c1 = np.minimum(c0 + 1, w - 1)
-    a = values[r0, c0] * (1 - fu) + values[r0, c1] * fu
-    b = values[r1, c0] * (1 - fu) + values[r1, c1] * fu
-    return a * (1 - fv) + b * fv
+    fv = v - b0
+    c1 = min(c0 + 1, w - 1)
+    r0 = h - 1 - b0
+    r1 = max(r0 - 1, 0)
+    a = values[r0, c0] * (1.0 - fu) + values[r0, c1] * fu
+    b = values[r1, c0] * (1.0 - fu) + values[r1, c1] * fu
+    return a * (1.0 - fv) + b * fv
+
+
+@njit(cache=True)
+def _bilinear_many(
+    values: np.ndarray, s: float, ox: float, oy: float, xy: np.ndarray
+) -> np.ndarray:
+    out = np.empty(xy.shape[0])
+    for i in range(xy.shape[0]):
+        out[i] = bilinear_at(values, s, ox, oy, xy[i, 0], xy[i, 1])
+    return out
+
+
+def _bilinear(values: np.ndarray, s: float, ox: float, oy: float, p: np.ndarray) -> np.ndarray:
+    flat = np.ascontiguousarray(p.reshape(-1, 2), dtype=np.float64)
+    return _bilinear_many(values, s, ox, oy, flat).reshape(p.shape[:-1])
 
 
 def inflation_kernel(radius_cells: float) -> np.ndarray:
