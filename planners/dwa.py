@@ -338,22 +338,31 @@ def rollout(pose: Any, samples: np.ndarray, dt: float, n_steps: int) -> np.ndarr
         (N, n_steps + 1, 3) trajectories; index 0 is the current pose.
     """
     x0, y0, th0 = (float(c) for c in np.asarray(pose, dtype=float))
-    s = np.asarray(samples, dtype=float)
-    v = s[:, 0:1]
-    w = s[:, 1:2]
-    k = np.arange(n_steps + 1, dtype=float)
-    theta = th0 + w * (dt * k)  # (N, K+1): heading after k steps
-    step = v * dt
+    s = np.ascontiguousarray(samples, dtype=float)
     out = np.empty((s.shape[0], n_steps + 1, 3))
-    out[:, 0, 0] = x0
-    out[:, 0, 1] = y0
-    # Position k+1 uses the heading after k steps (Eq. 18 moves first, then turns).
-    np.cumsum(step * np.cos(theta[:, :-1]), axis=1, out=out[:, 1:, 0])
-    np.cumsum(step * np.sin(theta[:, :-1]), axis=1, out=out[:, 1:, 1])
-    out[:, 1:, 0] += x0
-    out[:, 1:, 1] += y0
-    out[:, :, 2] = theta
+    _rollout_into(x0, y0, th0, s, float(dt), out)
     return out
+
+
+@njit(cache=True)
+def _rollout_into(
+    x0: float, y0: float, th0: float, samples: np.ndarray, dt: float, out: np.ndarray
+) -> None:
+    # Position k+1 uses the heading after k steps (Eq. 18 moves first, then turns).
+    for i in range(samples.shape[0]):
+        step = samples[i, 0] * dt
+        turn = samples[i, 1] * dt
+        x, y = x0, y0
+        out[i, 0, 0] = x
+        out[i, 0, 1] = y
+        out[i, 0, 2] = th0
+        for k in range(1, out.shape[1]):
+            th = th0 + turn * (k - 1)
+            x += step * math.cos(th)
+            y += step * math.sin(th)
+            out[i, k, 0] = x
+            out[i, k, 1] = y
+            out[i, k, 2] = th0 + turn * k
 
 
 # --------------------------------------------------------------------------- clearance
