@@ -511,14 +511,16 @@ class FusionPolicy(Policy):
         psi = abs(float(_wrap_angle(math.atan2(a[1], a[0]) - pose[2])))
         limit = _turn_speed(psi, omega, tol)
         if next_goal is None:
-            # Final approach: a circular arc reaching a point d away at heading error psi has
-            # radius d / (2 sin psi); drive it no faster than the turn rate allows, so the
-            # robot does not sweep past a goal it must hit within a few centimetres.
+            # Final approach: arrive as if to stop at the goal (sqrt(2 dec_v d)), and no faster
+            # than the turn rate allows on the arc that reaches it (radius d / (2 sin psi) at
+            # heading error psi), so the robot neither sweeps past a goal it must hit within
+            # a few centimetres nor overshoots into what lies behind it.
+            d = float(np.hypot(*a))
+            v_goal = math.sqrt(2.0 * cfg.dec_v * d)
             s = math.sin(min(psi, math.pi / 2))
             if s > 1e-6:
-                v_arc = omega * float(np.hypot(*a)) / (2.0 * s)
-                limit = v_arc if limit is None else min(limit, v_arc)
-            return limit
+                v_goal = min(v_goal, omega * d / (2.0 * s))
+            return v_goal if limit is None else min(limit, v_goal)
         b = next_goal - goal
         na, nb = float(np.hypot(*a)), float(np.hypot(*b))
         if na < 1e-9 or nb < 1e-9:
