@@ -2,32 +2,33 @@
 # Keys: the meta keys of planners.learned.META_KEYS, and PPO constructor arguments.
 # Floats need a dot before the exponent (3.0e-4), or YAML reads them as strings.
 IndoorAGV-v0:
-  n_timesteps: 500000
+  n_timesteps: 1600000
   policy: MlpPolicy
-  n_envs: 2
-  vec_env: subproc
+  n_envs: 8                 # 8 envs in one process: more maps per update, repeatable
+  vec_env: dummy
   env_kwargs:
-    # families drawn uniformly from the list each episode: duplicates weight them
-    map: [caves, caves, rectangles, rectangles, rooms]
+    # the target families only (rooms dropped: 1/20 either way, it diluted the batches)
+    map: [caves, rectangles]
     map_size: [[20, 30], [20, 30]]   # rows and columns drawn in [20, 30] per episode
   eval_env_kwargs:
     map: [caves, rectangles]          # the target: unseen caves and rectangles, 20-30 cells
-  eval_freq: 25000
-  n_eval_episodes: 20
-  checkpoint_freq: 50000
+  eval_freq: 100000
+  n_eval_episodes: 40                 # +/- 0.07 of success rate: the best checkpoint less by luck
+  checkpoint_freq: 100000
   # open maps first: clutter rises from difficulty 0.5 to 1 over the first 20% of the run
   curriculum: {start: 0.5, end: 1.0, fraction: 0.2}
-  n_steps: 2048
-  batch_size: 256
+  n_steps: 1024             # x 8 envs = 8192 steps per update
+  batch_size: 512
   n_epochs: 5
   learning_rate: lin_3.0e-4   # linear decay to 0
-  gamma: 0.995
+  gamma: 0.995               # 0.99 with [128, 128]: 68/120 on the docs/RL.md test; this: 92/120
   gae_lambda: 0.95
   clip_range: 0.2
-  ent_coef: 0.0
+  ent_coef: 0.003
   vf_coef: 0.5
   max_grad_norm: 0.5
+  target_kl: 0.03           # stop an update's epochs early when it moves the policy too far
   policy_kwargs:
-    net_arch: {pi: [128, 128], vf: [128, 128]}
+    net_arch: {pi: [256, 256], vf: [256, 256]}   # best_model.zip 2.1 MB (Adam state included)
     activation_fn: tanh
     log_std_init: -0.5

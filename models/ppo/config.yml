@@ -1,15 +1,12 @@
 IndoorAGV-v0:
-  n_timesteps: 500000
+  n_timesteps: 1600000
   policy: MlpPolicy
-  n_envs: 2
+  n_envs: 8
   vec_env: dummy
   env_kwargs:
     map:
     - caves
-    - caves
     - rectangles
-    - rectangles
-    - rooms
     map_size:
     - - 20
       - 30
@@ -19,30 +16,31 @@ IndoorAGV-v0:
     map:
     - caves
     - rectangles
-  eval_freq: 25000
-  n_eval_episodes: 20
-  checkpoint_freq: 50000
+  eval_freq: 100000
+  n_eval_episodes: 40
+  checkpoint_freq: 100000
   curriculum:
     start: 0.5
     end: 1.0
     fraction: 0.2
-  n_steps: 2048
-  batch_size: 256
+  n_steps: 1024
+  batch_size: 512
   n_epochs: 5
   learning_rate: lin_3.0e-4
   gamma: 0.995
   gae_lambda: 0.95
   clip_range: 0.2
-  ent_coef: 0.0
+  ent_coef: 0.003
   vf_coef: 0.5
   max_grad_norm: 0.5
+  target_kl: 0.03
   policy_kwargs:
     net_arch:
       pi:
-      - 128
-      - 128
+      - 256
+      - 256
       vf:
-      - 128
-      - 128
+      - 256
+      - 256
     activation_fn: tanh
     log_std_init: -0.5
