@@ -42,6 +42,7 @@ import numpy as np
 
 from iacodwa_gym.maps import MapMeta, OccupancyGrid
 from iacodwa_gym.metrics import clearance, count_turns, path_length, path_metrics, smoothness
+from planners.evaluation import to_json
 
 __all__ = [
     "BARN_GOAL",
@@ -1914,22 +1915,6 @@ def _code_state() -> dict[str, Any]:
     }
 
 
-def _jsonable(obj: Any) -> Any:
-    if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    if isinstance(obj, np.generic):
-        return obj.item()
-    if isinstance(obj, Path):
-        return str(obj)
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj
-
-
 def reproduce(cfg: ReproConfig) -> dict[str, Any]:
     """Run the selected parts, write tables, figures and ``results.json`` under ``cfg.out``.
 
@@ -2007,7 +1992,7 @@ def reproduce(cfg: ReproConfig) -> dict[str, Any]:
     elapsed = {**merged.get("elapsed_s", {}), **slim.get("elapsed_s", {})}
     merged.update(slim)
     merged["elapsed_s"] = elapsed
-    target.write_text(json.dumps(_jsonable(merged), indent=1) + "\n")
+    target.write_text(json.dumps(to_json(merged), indent=1) + "\n")
     filled = {}
     for doc_name in ("REPRODUCTION.md", "BENCHMARKS.md"):
         path = cfg.out / doc_name
