@@ -20,27 +20,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
-    return value
-
-
-def _nonneg_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        value = -1
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}")
-    return value
-
-
 def build_parser() -> argparse.ArgumentParser:
+    from planners.cli import nonneg_int, positive_int
     from planners.experiments import PARTS
 
     p = argparse.ArgumentParser(
@@ -57,10 +38,10 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--quick", action="store_true", help="CI mode: a few runs per row, small maps")
     p.add_argument(
-        "--runs", type=_positive_int, help="runs per row (default: 20, or 2-3 with --quick)"
+        "--runs", type=positive_int, help="runs per row (default: 20, or 2-3 with --quick)"
     )
-    p.add_argument("--seed", type=_nonneg_int, default=0, help="run i uses seed + i")
-    p.add_argument("--workers", type=_positive_int, default=1, help="processes for the episodes")
+    p.add_argument("--seed", type=nonneg_int, default=0, help="run i uses seed + i")
+    p.add_argument("--workers", type=positive_int, default=1, help="processes for the episodes")
     p.add_argument(
         "--shared",
         type=Path,
