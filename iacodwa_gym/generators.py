@@ -305,10 +305,29 @@ def caves(
             cells = automaton_step(cells, birth, survive)
         return cells
 
-    args = _args(size=size, resolution=resolution, robot_radius=robot_radius, fill=fill,
-                 smoothing=smoothing, birth=birth, survive=survive)
-    return _finish("caves", rng, build, size, resolution, robot_radius, min_distance,
-                   max_tries, start, goal, min_corridor, args)
+    args = _args(
+        size=size,
+        resolution=resolution,
+        robot_radius=robot_radius,
+        fill=fill,
+        smoothing=smoothing,
+        birth=birth,
+        survive=survive,
+    )
+    return _finish(
+        "caves",
+        rng,
+        build,
+        size,
+        resolution,
+        robot_radius,
+        min_distance,
+        max_tries,
+        start,
+        goal,
+        min_corridor,
+        args,
+    )
 
 
 _RING = np.array([[1, 1, 1], [1, 0, 1], [1, 1, 1]], dtype=np.int32)
@@ -372,8 +391,11 @@ def rectangles(
     l_shapes = _fraction(l_shapes, "rectangles: l_shapes")
     gap = _int_at_least(gap, 0, "rectangles: gap")
     clear_radius = _positive(clear_radius, "rectangles: clear_radius", allow_zero=True)
-    keep = [_as_point(p, f"rectangles: {n}") for n, p in (("start", start), ("goal", goal))
-            if p is not None]
+    keep = [
+        _as_point(p, f"rectangles: {n}")
+        for n, p in (("start", start), ("goal", goal))
+        if p is not None
+    ]
 
     def build(rows: int, cols: int) -> np.ndarray:
         cells = np.zeros((rows, cols), dtype=bool)
@@ -410,11 +432,34 @@ def rectangles(
             cells[window] |= shape
         return cells
 
-    args = _args(size=size, resolution=resolution, robot_radius=robot_radius, density=density,
-                 min_side=min_side, max_side=max_side, l_shapes=l_shapes, gap=gap,
-                 clear_radius=clear_radius, start=start, goal=goal, min_corridor=min_corridor)
-    return _finish("rectangles", rng, build, size, resolution, robot_radius, min_distance,
-                   max_tries, start, goal, min_corridor, args)
+    args = _args(
+        size=size,
+        resolution=resolution,
+        robot_radius=robot_radius,
+        density=density,
+        min_side=min_side,
+        max_side=max_side,
+        l_shapes=l_shapes,
+        gap=gap,
+        clear_radius=clear_radius,
+        start=start,
+        goal=goal,
+        min_corridor=min_corridor,
+    )
+    return _finish(
+        "rectangles",
+        rng,
+        build,
+        size,
+        resolution,
+        robot_radius,
+        min_distance,
+        max_tries,
+        start,
+        goal,
+        min_corridor,
+        args,
+    )
 
 
 def _shape(rng: np.random.Generator, lo: int, hi: int, l_prob: float) -> np.ndarray:
@@ -548,11 +593,30 @@ def rooms(
                 cells[wall_rows, s : s + d] = False
         return cells
 
-    args = _args(size=size, resolution=resolution, robot_radius=robot_radius,
-                 min_room=min_room, max_room=max_room, wall=wall, door_width=door_width,
-                 extra_doors=extra_doors)
-    return _finish("rooms", rng, build, size, resolution, robot_radius, min_distance,
-                   max_tries, start, goal, min_corridor, args)
+    args = _args(
+        size=size,
+        resolution=resolution,
+        robot_radius=robot_radius,
+        min_room=min_room,
+        max_room=max_room,
+        wall=wall,
+        door_width=door_width,
+        extra_doors=extra_doors,
+    )
+    return _finish(
+        "rooms",
+        rng,
+        build,
+        size,
+        resolution,
+        robot_radius,
+        min_distance,
+        max_tries,
+        start,
+        goal,
+        min_corridor,
+        args,
+    )
 
 
 def maze(
@@ -635,8 +699,11 @@ def maze(
         opened: set[tuple[tuple[int, int], tuple[int, int]]] = set()
         while stack:
             i, j = stack[-1]
-            nbrs = [(i + di, j + dj) for di, dj in ((-1, 0), (1, 0), (0, -1), (0, 1))
-                    if 0 <= i + di < nr and 0 <= j + dj < nc and not seen[i + di, j + dj]]
+            nbrs = [
+                (i + di, j + dj)
+                for di, dj in ((-1, 0), (1, 0), (0, -1), (0, 1))
+                if 0 <= i + di < nr and 0 <= j + dj < nc and not seen[i + di, j + dj]
+            ]
             if not nbrs:
                 stack.pop()
                 continue
@@ -646,19 +713,41 @@ def maze(
             seen[nxt] = True
             stack.append(nxt)
         if loops > 0:
-            closed = [((i, j), (i + di, j + dj)) for i in range(nr) for j in range(nc)
-                      for di, dj in ((1, 0), (0, 1))
-                      if i + di < nr and j + dj < nc and ((i, j), (i + di, j + dj)) not in opened]
+            closed = [
+                ((i, j), (i + di, j + dj))
+                for i in range(nr)
+                for j in range(nc)
+                for di, dj in ((1, 0), (0, 1))
+                if i + di < nr and j + dj < nc and ((i, j), (i + di, j + dj)) not in opened
+            ]
             pick = rng.random(len(closed)) < loops
             for edge, yes in zip(closed, pick, strict=True):
                 if yes:
                     open_wall(*edge)
         return cells
 
-    args = _args(size=size, resolution=resolution, robot_radius=robot_radius,
-                 corridor_width=cw, wall=wall, loops=loops)
-    return _finish("maze", rng, build, size, resolution, robot_radius, min_distance,
-                   max_tries, start, goal, min_corridor, args)
+    args = _args(
+        size=size,
+        resolution=resolution,
+        robot_radius=robot_radius,
+        corridor_width=cw,
+        wall=wall,
+        loops=loops,
+    )
+    return _finish(
+        "maze",
+        rng,
+        build,
+        size,
+        resolution,
+        robot_radius,
+        min_distance,
+        max_tries,
+        start,
+        goal,
+        min_corridor,
+        args,
+    )
 
 
 GENERATORS: dict[str, Callable[..., OccupancyGrid]] = {
@@ -788,8 +877,9 @@ def indoor_lab_image(seed: int = INDOOR_LAB_SEED) -> np.ndarray:
         grow = px(x0 - 0.9, y0 - 0.9, x0 + bw + 0.9, y0 + bh + 0.9)
         if solid[grow].any():
             continue
-        if any(x0 - 0.9 < p[0] < x0 + bw + 0.9 and y0 - 0.9 < p[1] < y0 + bh + 0.9
-               for p in keep_clear):
+        if any(
+            x0 - 0.9 < p[0] < x0 + bw + 0.9 and y0 - 0.9 < p[1] < y0 + bh + 0.9 for p in keep_clear
+        ):
             continue
         solid[px(x0, y0, x0 + bw, y0 + bh)] = True
         boxes += 1

@@ -590,7 +590,7 @@ def parse_pgm(data: bytes, where: str = "<pgm>") -> tuple[np.ndarray, int]:
         if pos == start:
             raise MapError(
                 f"{where}: PGM header: the {name} must be a decimal integer, found"
-                f" {data[start:start + 10]!r}"
+                f" {data[start : start + 10]!r}"
             )
         values.append(int(data[start:pos]))
     if pos >= len(data) or data[pos] not in _WS:
@@ -618,7 +618,7 @@ def parse_pgm(data: bytes, where: str = "<pgm>") -> tuple[np.ndarray, int]:
         if re.fullmatch(rb"[0-9 \t\r\n\v\f]*", body) is None:
             bad = re.search(rb"[^0-9 \t\r\n\v\f]", body)
             raise MapError(
-                f"{where}: P2 pixel data: unexpected byte {body[bad.start():bad.start() + 1]!r}"
+                f"{where}: P2 pixel data: unexpected byte {body[bad.start() : bad.start() + 1]!r}"
                 f" at offset {pos + bad.start()}"
             )
         tokens = body.split()

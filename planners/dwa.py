@@ -164,20 +164,35 @@ class DWAConfig:
             if not math.isfinite(value):
                 raise ValueError(f"DWAConfig.{f.name} must be finite, got {value!r}")
             object.__setattr__(self, f.name, float(value))
-        positive = ("v_max", "omega_max", "a_v", "a_w", "dec_v", "dec_w", "v_res", "omega_res",
-                    "dt", "pass_radius")
+        positive = (
+            "v_max",
+            "omega_max",
+            "a_v",
+            "a_w",
+            "dec_v",
+            "dec_w",
+            "v_res",
+            "omega_res",
+            "dt",
+            "pass_radius",
+        )
         for name in positive:
             if getattr(self, name) <= 0:
                 raise ValueError(f"DWAConfig.{name} must be > 0, got {getattr(self, name)!r}")
-        non_negative = ("v_min", "sigma", "tau", "gamma", "epsilon", "safety_distance",
-                        "robot_radius")
+        non_negative = (
+            "v_min",
+            "sigma",
+            "tau",
+            "gamma",
+            "epsilon",
+            "safety_distance",
+            "robot_radius",
+        )
         for name in non_negative:
             if getattr(self, name) < 0:
                 raise ValueError(f"DWAConfig.{name} must be >= 0, got {getattr(self, name)!r}")
         if self.v_min >= self.v_max:
-            raise ValueError(
-                f"DWAConfig.v_min ({self.v_min}) must be below v_max ({self.v_max})"
-            )
+            raise ValueError(f"DWAConfig.v_min ({self.v_min}) must be below v_max ({self.v_max})")
         if self.predict_time < self.dt:
             raise ValueError(
                 f"DWAConfig.predict_time ({self.predict_time} s) must be >= dt ({self.dt} s)"
@@ -217,9 +232,7 @@ class DWAConfig:
         valid = [f.name for f in dataclasses.fields(cls)]
         unknown = sorted(set(values) - set(valid))
         if unknown:
-            raise ValueError(
-                f"DWAConfig: unknown key(s) {unknown}; valid keys are {valid}"
-            )
+            raise ValueError(f"DWAConfig: unknown key(s) {unknown}; valid keys are {valid}")
         return cls(**dict(values))
 
     @classmethod
@@ -375,9 +388,7 @@ def clearance_from_grid(grid: OccupancyGrid, points: Any, robot_radius: float = 
     return grid.distance_field(points) - robot_radius
 
 
-def clearance_from_scan(
-    scan_points: Any, points: Any, robot_radius: float = 0.0
-) -> np.ndarray:
+def clearance_from_scan(scan_points: Any, points: Any, robot_radius: float = 0.0) -> np.ndarray:
     """Distance from the robot's body to the nearest lidar hit point, metres.
 
     Args:
@@ -750,8 +761,9 @@ class DWAPlanner:
         ng = None if next_goal is None else _as_point(next_goal, "next_goal")
         n_kn = 2 if route is None else _as_route(route).shape[0]
         if scan_points is None and self.grid is None:
-            raise ValueError("DWAPlanner.step: no obstacles: give the planner a grid or pass"
-                             " scan_points")
+            raise ValueError(
+                "DWAPlanner.step: no obstacles: give the planner a grid or pass scan_points"
+            )
 
         n_steps = cfg.n_steps
         k_eval = n_steps
@@ -789,8 +801,17 @@ class DWAPlanner:
         if count:
             best = int(np.argmax(scores))
             return DWADecision(
-                float(samples[best, 0]), float(samples[best, 1]), DWAStatus.OK,
-                traj[best].copy(), count, samples, mask, scores, terms, best, traj,
+                float(samples[best, 0]),
+                float(samples[best, 1]),
+                DWAStatus.OK,
+                traj[best].copy(),
+                count,
+                samples,
+                mask,
+                scores,
+                terms,
+                best,
+                traj,
             )
         v_cmd, w_cmd = _fallback(pose_a, vel, g, cfg)
         fb = rollout(pose_a, np.array([[v_cmd, w_cmd]]), cfg.dt, n_steps)[0]
@@ -924,9 +945,10 @@ def simulate(
         new = motion(pose, vel[0], vel[1], cfg.dt)
         new[2] = float(_wrap(new[2]))
         cmds.append(vel)
-        if _segment_point_distance(pose[:2], new[:2], g) <= goal_tolerance and idx == len(
-            targets
-        ) - 1:
+        if (
+            _segment_point_distance(pose[:2], new[:2], g) <= goal_tolerance
+            and idx == len(targets) - 1
+        ):
             reached = True
         pose = new
         poses.append(pose.copy())
@@ -938,8 +960,14 @@ def simulate(
     p = np.array(poses)
     length = float(np.hypot(*np.diff(p[:, :2], axis=0).T).sum()) if len(p) > 1 else 0.0
     return ClosedLoopResult(
-        reached, collided, p, np.array(cmds, dtype=float).reshape(-1, 2),
-        len(cmds) * cfg.dt, length, fallbacks, idx + (route is not None),
+        reached,
+        collided,
+        p,
+        np.array(cmds, dtype=float).reshape(-1, 2),
+        len(cmds) * cfg.dt,
+        length,
+        fallbacks,
+        idx + (route is not None),
     )
 
 

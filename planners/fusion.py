@@ -140,16 +140,20 @@ class FusionConfig:
         )
         for name, valid in choices:
             if getattr(self, name) not in valid:
-                raise ValueError(
-                    f"{me}.{name} must be one of {valid}, got {getattr(self, name)!r}"
-                )
+                raise ValueError(f"{me}.{name} must be one of {valid}, got {getattr(self, name)!r}")
         for name in ("improved_dwa", "turn_eval"):
             check_bool(me, name, getattr(self, name))
-        for name in ("switch_radius", "stuck_time", "progress_epsilon", "sight_radius",
-                     "min_eval_time"):
+        for name in (
+            "switch_radius",
+            "stuck_time",
+            "progress_epsilon",
+            "sight_radius",
+            "min_eval_time",
+        ):
             check_number(me, name, getattr(self, name), low=0.0, low_open=True)
-        check_number(me, "corner_turn_rate", self.corner_turn_rate, low=0.0, high=1.0,
-                     low_open=True)
+        check_number(
+            me, "corner_turn_rate", self.corner_turn_rate, low=0.0, high=1.0, low_open=True
+        )
         for name in ("route_clearance", "sight_clearance", "corner_tolerance", "body_margin"):
             check_number(me, name, getattr(self, name), low=0.0)
         for name in ("stuck_steps", "max_replans"):
@@ -277,8 +281,14 @@ def segment_clearance(grid: OccupancyGrid, a: Any, b: Any) -> tuple[float, np.nd
 
 
 def clear_route(
-    grid: OccupancyGrid, route: Any, radius: float, margin: float, iters: int = 60,
-    step: float = 0.03, piece: float = 1.0, simplify_slack: float = 0.04,
+    grid: OccupancyGrid,
+    route: Any,
+    radius: float,
+    margin: float,
+    iters: int = 60,
+    step: float = 0.03,
+    piece: float = 1.0,
+    simplify_slack: float = 0.04,
 ) -> np.ndarray:
     """Key nodes moved so that a body of ``radius`` along the route clears obstacles by ``margin``.
 
@@ -550,7 +560,12 @@ class FusionPolicy(Policy):
                 goal = push_clear(self.grid, pose[:2], r + 0.1, step=0.05, iters=4)
                 next_goal = None
         decision = self.dwa.step(
-            pose, velocity, goal, scan_points=scan, next_goal=next_goal, route=self.route,
+            pose,
+            velocity,
+            goal,
+            scan_points=scan,
+            next_goal=next_goal,
+            route=self.route,
             eval_time=self._eval_time(goal, pose),
             v_limit=self._speed_limit(pose, goal, next_goal),
         )

@@ -51,8 +51,14 @@ def _configs() -> dict[str, DWAConfig]:
     # qbot2e limits (v_max 0.7 m/s, 180 deg/s, 0.3 m/s^2, 3.5 rad/s^2): the window at
     # v = 0.3 m/s, omega = 0 spans 0.06 m/s and 0.7 rad/s; 8 x 40 samples.
     qbot = DWAConfig(
-        improved=True, v_max=0.7, omega_max=math.pi, a_v=0.3, a_w=3.5, robot_radius=0.177,
-        v_res=0.06 / 7 * (1 + 1e-6), omega_res=0.7 / 39 * (1 + 1e-6),
+        improved=True,
+        v_max=0.7,
+        omega_max=math.pi,
+        a_v=0.3,
+        a_w=3.5,
+        robot_radius=0.177,
+        v_res=0.06 / 7 * (1 + 1e-6),
+        omega_res=0.7 / 39 * (1 + 1e-6),
     )
     return {"paper": paper, "rollouts_320": qbot}
 

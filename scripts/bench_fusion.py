@@ -163,23 +163,35 @@ def quality(
             ep = play(pol, kwargs, seed, reference=(label, seed) not in refs)
             if (label, seed) in refs:
                 ref, ref_name = refs[(label, seed)]
-                ep.update(reference_length=ref, reference=ref_name,
-                          length_ratio=ep["path_length"] / ref if ref > 0 else math.nan)
+                ep.update(
+                    reference_length=ref,
+                    reference=ref_name,
+                    length_ratio=ep["path_length"] / ref if ref > 0 else math.nan,
+                )
             refs[(label, seed)] = (ep["reference_length"], ep["reference"])
             ep["map"] = label
             episodes.append(ep)
             if progress:
-                print(f"{label} {seed} {pol}: {ep['reason']} {ep['path_length']:.2f} m"
-                      f" x{ep['length_ratio']:.3f} {ep['turns']} turns"
-                      f" {ep['wall_time_s']:.2f} s", file=sys.stderr, flush=True)
+                print(
+                    f"{label} {seed} {pol}: {ep['reason']} {ep['path_length']:.2f} m"
+                    f" x{ep['length_ratio']:.3f} {ep['turns']} turns"
+                    f" {ep['wall_time_s']:.2f} s",
+                    file=sys.stderr,
+                    flush=True,
+                )
     table: dict[str, dict[str, Any]] = {}
     for label in list(maps) + list(families):
         table[label] = {
             pol: summarise([e for e in episodes if e["map"] == label and e["policy"] == pol])
             for pol in policies
         }
-    return {"robot": robot, "seeds": seeds, "generated": generated, "table": table,
-            "episodes": episodes}
+    return {
+        "robot": robot,
+        "seeds": seeds,
+        "generated": generated,
+        "table": table,
+        "episodes": episodes,
+    }
 
 
 def markdown(result: dict[str, Any]) -> str:
@@ -190,9 +202,7 @@ def markdown(result: dict[str, Any]) -> str:
     ]
     for label, rows in result["table"].items():
         for pol, r in rows.items():
-            ratio = (
-                "-" if r["successes"] == 0 else f"{r['ratio_mean']:.3f}, {r['ratio_max']:.3f}"
-            )
+            ratio = "-" if r["successes"] == 0 else f"{r['ratio_mean']:.3f}, {r['ratio_max']:.3f}"
             turns = "-" if r["successes"] == 0 else f"{r['turns_mean']:.1f}"
             within = "-" if r["successes"] == 0 else f"{r['within_8pct']}/{r['successes']}"
             lines.append(
@@ -228,8 +238,13 @@ def speed(repeats: int = 3) -> dict[str, Any]:
 def run(quick: bool = False) -> dict[str, Any]:
     """Speed of a paper_50x50 episode, and quality on the two article-style maps."""
     out: dict[str, Any] = {"episode_paper_50x50": speed(1 if quick else 3)}
-    q = quality(("iacodwa", "acodwa"), ("aco_classic_20x20", "paper_50x50"),
-                seeds=1 if quick else 3, families=(), generated=0)
+    q = quality(
+        ("iacodwa", "acodwa"),
+        ("aco_classic_20x20", "paper_50x50"),
+        seeds=1 if quick else 3,
+        families=(),
+        generated=0,
+    )
     out["quality"] = q["table"]
     return out
 
@@ -250,8 +265,15 @@ def main(argv: list[str] | None = None) -> int:
         chosen = args.map or list(SHIPPED) + list(GENERATOR_FAMILIES)
         maps = tuple(m for m in chosen if m not in GENERATOR_FAMILIES)
         fams = tuple(m for m in chosen if m in GENERATOR_FAMILIES)
-        result = quality(tuple(args.policy or POLICIES), maps, args.seeds, fams,
-                         args.generated, args.robot, args.progress)
+        result = quality(
+            tuple(args.policy or POLICIES),
+            maps,
+            args.seeds,
+            fams,
+            args.generated,
+            args.robot,
+            args.progress,
+        )
         result["markdown"] = markdown(result)
         print(result["markdown"], file=sys.stderr)
         text = json.dumps({k: v for k, v in result.items() if k != "episodes"}, indent=2)

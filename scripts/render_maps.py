@@ -129,10 +129,16 @@ def _stale_generated(folder: Path) -> list[str]:
 def main(argv: list[str] | None = None) -> int:
     """Command line entry point; returns the exit status."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--rebuild", action="store_true",
-                        help="regenerate paper_50x50 and indoor_lab from their seeds first")
-    parser.add_argument("--check", action="store_true",
-                        help="only check that generated maps and the README table are current")
+    parser.add_argument(
+        "--rebuild",
+        action="store_true",
+        help="regenerate paper_50x50 and indoor_lab from their seeds first",
+    )
+    parser.add_argument(
+        "--check",
+        action="store_true",
+        help="only check that generated maps and the README table are current",
+    )
     args = parser.parse_args(argv)
     folder = Path(SHIPPED_MAPS_DIR)
     readme = folder / "README.md"

@@ -108,8 +108,15 @@ def test_unknown_key_is_named_with_the_valid_ones():
 
 def test_from_robot_reads_limits_and_radius():
     robot = SimpleNamespace(
-        v_min=-0.2, v_max=0.7, omega_max=math.pi, lin_acc=0.3, lin_dec=0.5, ang_acc=3.5,
-        ang_dec=3.0, dt=0.05, radius=0.177,
+        v_min=-0.2,
+        v_max=0.7,
+        omega_max=math.pi,
+        lin_acc=0.3,
+        lin_dec=0.5,
+        ang_acc=3.5,
+        ang_dec=3.0,
+        dt=0.05,
+        radius=0.177,
     )
     c = DWAConfig.from_robot(robot, improved=True)
     assert (c.v_min, c.v_max, c.a_v, c.dec_v, c.a_w, c.dec_w) == (0.0, 0.7, 0.3, 0.5, 3.5, 3.0)
@@ -170,8 +177,9 @@ def test_window_clamps_to_vm():
     a_w=st.floats(0.1, 5.0),
 )
 def test_window_respects_limits(v, w, v_max, w_max, a_v, dec_v, a_w):
-    c = DWAConfig(v_max=v_max, omega_max=w_max, a_v=a_v, dec_v=dec_v, a_w=a_w,
-                  v_res=0.02, omega_res=0.02)
+    c = DWAConfig(
+        v_max=v_max, omega_max=w_max, a_v=a_v, dec_v=dec_v, a_w=a_w, v_res=0.02, omega_res=0.02
+    )
     s = sample_window(dynamic_window((v, w), c), c)
     assert s.shape[0] >= 1
     assert (s[:, 0] >= c.v_min - 1e-12).all() and (s[:, 0] <= v_max + 1e-12).all()
@@ -219,11 +227,13 @@ def test_va_braking_condition():
 # --------------------------------------------------------------------------- Eqs. (23)-(26)
 def test_heading_best_when_facing_goal():
     goal = (10.0, 0.0)
-    trajs = np.stack([
-        straight((0, 0), 0.0, 2.0),  # towards the goal
-        straight((0, 0), math.pi / 2, 2.0),  # sideways
-        straight((0, 0), math.pi, 2.0),  # away
-    ])
+    trajs = np.stack(
+        [
+            straight((0, 0), 0.0, 2.0),  # towards the goal
+            straight((0, 0), math.pi / 2, 2.0),  # sideways
+            straight((0, 0), math.pi, 2.0),  # away
+        ]
+    )
     h = heading_term(trajs, goal)
     assert h[0] == pytest.approx(math.pi)
     assert h[1] == pytest.approx(math.pi / 2, abs=0.25)
@@ -263,16 +273,15 @@ def test_improved_obstacle_term_eq_24():
     out = improved_obstacle_term(d, r)
     assert out.tolist() == pytest.approx([0, 0, 0.36, 0.5, 0.7, 0.7, 0.7, 0.7])
     # Beyond 2R nothing changes: two far end points score the same.
-    assert improved_obstacle_term(np.array([1.0]), r) == improved_obstacle_term(
-        np.array([9.0]), r
-    )
+    assert improved_obstacle_term(np.array([1.0]), r) == improved_obstacle_term(np.array([9.0]), r)
 
 
 def test_key_node_term_rewards_progress():
     pose = (0.0, 0.0)
     kp = (5.0, 0.0)
-    trajs = np.stack([straight(pose, 0.0, 2.0), straight(pose, math.pi / 2, 2.0),
-                      straight(pose, math.pi, 1.0)])
+    trajs = np.stack(
+        [straight(pose, 0.0, 2.0), straight(pose, math.pi / 2, 2.0), straight(pose, math.pi, 1.0)]
+    )
     sg = key_node_term(trajs, kp, n_key_nodes=3)
     assert sg[0] == pytest.approx(2.0)  # 5 -> 3 m to go
     assert sg[1] == pytest.approx(5.0 - math.hypot(5.0, 2.0))
@@ -311,12 +320,14 @@ def test_normalise_is_sum_over_window():
 
 
 def test_evaluate_weights_and_masks():
-    t = Terms(np.array([1.0, 3.0]), np.array([0.5, 0.5]), np.array([2.0, 2.0]),
-              np.array([1.0, -1.0]))
+    t = Terms(
+        np.array([1.0, 3.0]), np.array([0.5, 0.5]), np.array([2.0, 2.0]), np.array([1.0, -1.0])
+    )
     mask = np.array([True, True])
     g = evaluate(t, mask, DWAConfig())
-    assert g.tolist() == pytest.approx([0.2 * 0.25 + 0.3 * 0.5 + 0.2 * 0.5,
-                                        0.2 * 0.75 + 0.3 * 0.5 + 0.2 * 0.5])
+    assert g.tolist() == pytest.approx(
+        [0.2 * 0.25 + 0.3 * 0.5 + 0.2 * 0.5, 0.2 * 0.75 + 0.3 * 0.5 + 0.2 * 0.5]
+    )
     ig = evaluate(t, mask, DWAConfig.improved())
     assert (ig - g).tolist() == pytest.approx([0.2 * 0.5, -0.2 * 0.5])
     assert evaluate(t, np.array([True, False]), DWAConfig())[1] == -np.inf
@@ -466,8 +477,9 @@ def test_closed_loop_goes_around_one_obstacle(improved):
 def test_closed_loop_is_deterministic():
     grid = grid_with([(8, 12, 7, 11)])
     runs = [
-        simulate(DWAPlanner(DWAConfig.improved(), grid), (3.5, 8.2, 0.0), (16.5, 9.5),
-                 max_time=20.0)
+        simulate(
+            DWAPlanner(DWAConfig.improved(), grid), (3.5, 8.2, 0.0), (16.5, 9.5), max_time=20.0
+        )
         for _ in range(2)
     ]
     assert np.array_equal(runs[0].poses, runs[1].poses)
@@ -571,8 +583,9 @@ def test_env2_key_node_term_speeds_up_tracking(env2, offset):
     # Same key nodes, Eq. (26) with and without its sgdist term (epsilon = 0.2 vs 0).
     nodes = KEY_NODES["goal_near_obstacle"]
     with_sg = _run(env2, DWAConfig.improved(), "goal_near_obstacle", offset, key_nodes=nodes)
-    without = _run(env2, DWAConfig.improved(epsilon=0.0), "goal_near_obstacle", offset,
-                   key_nodes=nodes)
+    without = _run(
+        env2, DWAConfig.improved(epsilon=0.0), "goal_near_obstacle", offset, key_nodes=nodes
+    )
     assert with_sg.reached and without.reached
     assert with_sg.time_s < 0.7 * without.time_s
     assert with_sg.path_length < 0.8 * without.path_length

@@ -123,9 +123,19 @@ def test_automaton_step_matches_a_loop() -> None:
 
 
 def test_rectangles_gaps_shapes_and_fixed_points() -> None:
-    g = G.rectangles(np.random.default_rng(5), size=(40, 40), density=0.25, min_side=2,
-                     max_side=6, l_shapes=0.5, gap=2, start=(3.5, 0.5), goal=(36.5, 38.5),
-                     clear_radius=2.0, min_corridor=2)
+    g = G.rectangles(
+        np.random.default_rng(5),
+        size=(40, 40),
+        density=0.25,
+        min_side=2,
+        max_side=6,
+        l_shapes=0.5,
+        gap=2,
+        start=(3.5, 0.5),
+        goal=(36.5, 38.5),
+        clear_radius=2.0,
+        min_corridor=2,
+    )
     assert (g.meta.start, g.meta.goal) == ((3.5, 0.5), (36.5, 38.5))
     blocks, n = ndimage.label(g.cells, structure=np.ones((3, 3), bool))
     assert n > 10
@@ -154,8 +164,14 @@ def test_rooms_are_all_connected_through_doors() -> None:
         assert (g.cells.mean(axis=1) > 0.6).any() and (g.cells.mean(axis=0) > 0.6).any()
         # Every door is 2 cells wide: every free cell sits in a free 2x2 block.
         assert _every_free_cell_in_a_block(g.cells, 2)
-    fine = G.rooms(np.random.default_rng(0), size=(80, 80), resolution=0.1, robot_radius=0.2,
-                   min_room=20, max_room=35)
+    fine = G.rooms(
+        np.random.default_rng(0),
+        size=(80, 80),
+        resolution=0.1,
+        robot_radius=0.2,
+        min_room=20,
+        max_room=35,
+    )
     fine.inflate(0.2, outside_blocked=True).check_query(fine.meta.start, fine.meta.goal)
 
 
@@ -177,8 +193,9 @@ def test_maze_corridors_fit_the_robot(resolution: float, radius: float) -> None:
     assert g.connected_components().max() == 1  # a perfect maze: one free region
     inflated = g.inflate(radius, outside_blocked=True)
     assert inflated.connected_components().max() == 1  # the robot reaches everywhere
-    loopy = G.maze(np.random.default_rng(1), size=size, resolution=resolution,
-                   robot_radius=radius, loops=0.5)
+    loopy = G.maze(
+        np.random.default_rng(1), size=size, resolution=resolution, robot_radius=radius, loops=0.5
+    )
     assert loopy.cells.sum() < g.cells.sum()
 
 
@@ -198,8 +215,13 @@ def test_fit_cells_is_the_narrowest_corridor_a_robot_fits() -> None:
 
 def bfs_block_positions(cells: np.ndarray, k: int) -> np.ndarray:
     h, w = cells.shape
-    ok = np.array([[not cells[r : r + k, c : c + k].any() for c in range(w - k + 1)]
-                   for r in range(h - k + 1)], bool)
+    ok = np.array(
+        [
+            [not cells[r : r + k, c : c + k].any() for c in range(w - k + 1)]
+            for r in range(h - k + 1)
+        ],
+        bool,
+    )
     labels = np.zeros(ok.shape, int)
     n = 0
     for r0, c0 in np.argwhere(ok):
@@ -212,8 +234,12 @@ def bfs_block_positions(cells: np.ndarray, k: int) -> np.ndarray:
             r, c = q.popleft()
             for dr, dc in ((1, 0), (-1, 0), (0, 1), (0, -1)):
                 rr, cc = r + dr, c + dc
-                if 0 <= rr < ok.shape[0] and 0 <= cc < ok.shape[1] and ok[rr, cc] \
-                        and not labels[rr, cc]:
+                if (
+                    0 <= rr < ok.shape[0]
+                    and 0 <= cc < ok.shape[1]
+                    and ok[rr, cc]
+                    and not labels[rr, cc]
+                ):
                     labels[rr, cc] = n
                     q.append((rr, cc))
     return labels

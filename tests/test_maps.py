@@ -118,8 +118,9 @@ def brute_signed_distance(g: OccupancyGrid, pts: np.ndarray) -> np.ndarray:
         return np.hypot(dx, dy).min(axis=1)
 
     xmin, ymin, xmax, ymax = g.bounds
-    to_outside = np.minimum.reduce([pts[:, 0] - xmin, xmax - pts[:, 0], pts[:, 1] - ymin,
-                                    ymax - pts[:, 1]])
+    to_outside = np.minimum.reduce(
+        [pts[:, 0] - xmin, xmax - pts[:, 0], pts[:, 1] - ymin, ymax - pts[:, 1]]
+    )
     d_obstacle = np.minimum(to_squares(blocked), to_outside)
     d_free = to_squares(~blocked)
     inside = g.is_blocked(pts)
@@ -239,8 +240,9 @@ def brute_inflate(g: OccupancyGrid, r: float, outside: bool) -> np.ndarray:
         out |= (np.hypot(dx, dy) <= r).any(axis=1)
     if outside:
         xmin, ymin, xmax, ymax = g.bounds
-        edge = np.minimum.reduce([centres[:, 0] - xmin, xmax - centres[:, 0],
-                                  centres[:, 1] - ymin, ymax - centres[:, 1]])
+        edge = np.minimum.reduce(
+            [centres[:, 0] - xmin, xmax - centres[:, 0], centres[:, 1] - ymin, ymax - centres[:, 1]]
+        )
         out |= edge <= r
     return out.reshape(h, w)
 
@@ -377,8 +379,14 @@ def test_01_text_with_and_without_separators(scratch: Path) -> None:
 
 def test_npy_dtypes_and_orders(scratch: Path) -> None:
     want = np.array([[0, 1, 1], [1, 0, 0]], bool)
-    for k, arr in enumerate([want, want.astype(np.int64), want.astype(np.float32),
-                             np.asfortranarray(want.astype(np.uint8))]):
+    for k, arr in enumerate(
+        [
+            want,
+            want.astype(np.int64),
+            want.astype(np.float32),
+            np.asfortranarray(want.astype(np.uint8)),
+        ]
+    ):
         buf = io.BytesIO()
         np.save(buf, arr)
         g = load_map(write(scratch / f"arr{k}.npy", buf.getvalue()))
@@ -392,8 +400,14 @@ def pgm_p2(pixels: np.ndarray, maxval: int = 255) -> str:
 
 
 def ros_yaml(image: str, **kw: object) -> str:
-    doc = {"image": image, "resolution": 0.05, "origin": [-1.0, 2.0, 0.0], "negate": 0,
-           "occupied_thresh": 0.65, "free_thresh": 0.196}
+    doc = {
+        "image": image,
+        "resolution": 0.05,
+        "origin": [-1.0, 2.0, 0.0],
+        "negate": 0,
+        "occupied_thresh": 0.65,
+        "free_thresh": 0.196,
+    }
     doc.update(kw)
     return yaml.safe_dump({k: v for k, v in doc.items() if v is not None})
 
@@ -459,8 +473,9 @@ def test_png_with_damaged_image_data_is_rejected(scratch: Path) -> None:
 
 
 def test_image_alone_uses_ros_defaults(scratch: Path) -> None:
-    g = load_map(write(scratch / "alone.pgm", map_io.format_pgm(np.array([[0, 254, 205]]))),
-                 resolution=0.1)
+    g = load_map(
+        write(scratch / "alone.pgm", map_io.format_pgm(np.array([[0, 254, 205]]))), resolution=0.1
+    )
     assert (g.cells == np.array([[1, 0, 1]], bool)).all() and g.resolution == 0.1
     Image.fromarray(np.array([[254, 0]], np.uint8), "L").save(scratch / "alone.png")
     assert (load_map(scratch / "alone.png").cells == np.array([[0, 1]], bool)).all()
@@ -468,7 +483,9 @@ def test_image_alone_uses_ros_defaults(scratch: Path) -> None:
 
 def test_sidecar_gives_meta_and_placement(scratch: Path) -> None:
     write(scratch / "side" / "m.txt", "000\n010\n000\n")
-    write(scratch / "side" / "m.meta.yaml", """
+    write(
+        scratch / "side" / "m.meta.yaml",
+        """
 name: my_map
 source: test
 licence: CC0
@@ -479,14 +496,14 @@ goal: [11.25, 21.25]
 tasks:
   a: {goal: [10.25, 21.25]}
   b: {start: [11.25, 20.25], goal: [10.75, 20.25]}
-""")
+""",
+    )
     g = load_map(scratch / "side" / "m.txt")
     assert g.resolution == 0.5 and g.origin == (10.0, 20.0)
     m = g.meta
     assert (m.name, m.source, m.licence) == ("my_map", "test", "CC0")
     assert m.start == (10.25, 20.25) and m.goal == (11.25, 21.25)
-    assert m.tasks == {"a": ((10.25, 20.25), (10.25, 21.25)),
-                       "b": ((11.25, 20.25), (10.75, 20.25))}
+    assert m.tasks == {"a": ((10.25, 20.25), (10.25, 21.25)), "b": ((11.25, 20.25), (10.75, 20.25))}
     assert load_map(scratch / "side" / "m.txt", read_meta=False).meta == MapMeta(name="m")
     with pytest.raises(MapError, match="blocked cell"):  # the argument beats the sidecar
         load_map(scratch / "side" / "m.txt", resolution=1.0)
@@ -523,18 +540,27 @@ BAD_FILES = [
     ("junk.npy", b"not an npy file", "not a valid .npy"),
     ("bad.suffix", b"...", "unknown map suffix '.suffix'"),
     ("noimage.yaml", b"resolution: 0.05\norigin: [0, 0, 0]\n", "no 'image' key"),
-    ("missing.yaml", b"image: nowhere.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n",
-     "'nowhere.pgm' was not found"),
+    (
+        "missing.yaml",
+        b"image: nowhere.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n",
+        "'nowhere.pgm' was not found",
+    ),
     ("list.yaml", b"- 1\n- 2\n", "expected a YAML mapping"),
     ("syntax.yaml", b"image: [unclosed\n", "not valid YAML"),
-    ("key.yaml", b"image: a.pgm\nresolution: 1\norigin: [0, 0, 0]\nnegat: 0\n",
-     "unknown key 'negat' .did you mean 'negate'"),
+    (
+        "key.yaml",
+        b"image: a.pgm\nresolution: 1\norigin: [0, 0, 0]\nnegat: 0\n",
+        "unknown key 'negat' .did you mean 'negate'",
+    ),
     ("res0.yaml", b"image: a.pgm\nresolution: 0\norigin: [0, 0, 0]\n", "positive number"),
     ("resneg.yaml", b"image: a.pgm\nresolution: -0.05\norigin: [0, 0, 0]\n", "positive number"),
     ("resstr.yaml", b"image: a.pgm\nresolution: fine\norigin: [0, 0, 0]\n", "number of metres"),
     ("yaw.yaml", b"image: a.pgm\nresolution: 1\norigin: [0, 0, 0.5]\n", "yaw"),
-    ("thr.yaml", b"image: a.pgm\nresolution: 1\norigin: [0, 0, 0]\nfree_thresh: 0.9\n",
-     "free_thresh <= occupied_thresh"),
+    (
+        "thr.yaml",
+        b"image: a.pgm\nresolution: 1\norigin: [0, 0, 0]\nfree_thresh: 0.9\n",
+        "free_thresh <= occupied_thresh",
+    ),
     ("mode.yaml", b"image: a.pgm\nresolution: 1\norigin: [0, 0, 0]\nmode: fuzzy\n", "'mode'"),
     ("trunc.pgm", b"P5\n4 4\n255\n\x00\x00", "truncated"),
     ("hdr.pgm", b"P5\n4", "truncated before the height"),
@@ -654,8 +680,14 @@ def grids(draw: st.DrawFn) -> OccupancyGrid:
         pick = [free[draw(st.integers(0, len(free) - 1))] for _ in range(2)]
         start, goal = (tuple(float(v) for v in g.cell_to_world(p)) for p in pick)
         tasks = {"t": (goal, start)}
-    meta = MapMeta(name=draw(st.sampled_from(["", "x", "a b"])), source="s: x", licence="MIT",
-                   start=start, goal=goal, tasks=tasks)
+    meta = MapMeta(
+        name=draw(st.sampled_from(["", "x", "a b"])),
+        source="s: x",
+        licence="MIT",
+        start=start,
+        goal=goal,
+        tasks=tasks,
+    )
     return OccupancyGrid(cells, res, origin, meta)
 
 
@@ -695,8 +727,9 @@ def reference_01(data: bytes) -> np.ndarray | None:
         digits = [ch for ch in line if ch in "01"]
         if not digits or any(ch not in "01 \t,;\x0b\x0c\r" for ch in line):
             return None
-        if any(ch in "01" and nxt in "01" for ch, nxt in zip(line, line[1:], strict=False)) and \
-                any(ch in " \t,;\x0b\x0c" for ch in line):
+        if any(ch in "01" and nxt in "01" for ch, nxt in zip(line, line[1:], strict=False)) and any(
+            ch in " \t,;\x0b\x0c" for ch in line
+        ):
             return None  # "01 1" mixes styles: not a matrix the loader accepts
         parsed.append(digits)
     if not parsed or len({len(r) for r in parsed}) != 1:
@@ -726,8 +759,11 @@ def mutated(draw: st.DrawFn) -> tuple[str, bytes]:
     fmt = draw(st.sampled_from(FORMATS))
     rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
     cells = rng.random((int(rng.integers(1, 7)), int(rng.integers(1, 7)))) < 0.4
-    buf = {".map": map_io.format_movingai(cells), ".txt": map_io.format_01(cells),
-           ".pgm": map_io.format_pgm(np.where(cells, 0, 254))}
+    buf = {
+        ".map": map_io.format_movingai(cells),
+        ".txt": map_io.format_01(cells),
+        ".pgm": map_io.format_pgm(np.where(cells, 0, 254)),
+    }
     if fmt == ".npy":
         b = io.BytesIO()
         np.save(b, cells.astype(np.int64))
@@ -874,8 +910,12 @@ def test_indoor_lab_is_a_ros_map_reproducible_from_its_seed(tmp_path: Path) -> N
 
 
 def test_render_script_check_passes_and_renders(tmp_path: Path) -> None:
-    out = subprocess.run([sys.executable, str(REPO / "scripts" / "render_maps.py"), "--check"],
-                         capture_output=True, text=True, timeout=120)
+    out = subprocess.run(
+        [sys.executable, str(REPO / "scripts" / "render_maps.py"), "--check"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert out.returncode == 0, out.stderr
     sys.path.insert(0, str(REPO / "scripts"))
     try:
