@@ -32,7 +32,8 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.typed import Dict
 
 from iacodwa_gym.maps import NEIGHBOUR_COSTS, NEIGHBOUR_OFFSETS, OccupancyGrid
 from iacodwa_gym.metrics import count_turns, path_length
@@ -46,14 +47,15 @@ from planners.grid_search import (
     found_result,
     neighbour_table,
 )
+from planners.key_nodes import _greedy, taut_path
 from planners.key_nodes import key_nodes as shorten_key_nodes
-from planners.key_nodes import taut_path
 
 HEURISTICS = ("edge", "goal", "paper")
 TAU_UNITS = ("reference", "absolute")
 ELITE_PATHS = ("iteration", "global")
 DEAD_ENDS = ("backtrack", "discard")
 SELECTS = ("grid", "key_nodes", "taut")
+FITNESSES = ("grid", "key_nodes")
 N_TURN_CLASSES = 5  # heading change 0, 45, 90, 135, 180 degrees
 GOAL_DISTANCE_FLOOR = 0.5  # cells: d_je used at the goal cell by the "goal" heuristic
 
@@ -97,6 +99,9 @@ class ACOConfig:
             (extensions; iterations_to_best is then the iteration that found it).
         turn_tolerance: with ``select`` other than "grid", the relative length slack within
             which the candidate with fewer turns is preferred (0: shortest only).
+        fitness: the length L_k the colony ranks and rewards its ants by (Eqs. 2-4, 10-17):
+            "grid", the ant's grid path (the article), or "key_nodes", the length of its
+            key-node path (extension: the colony then optimises the path it returns).
         dead_end: "backtrack" or "discard" an ant that has no admissible neighbour.
         max_steps: cap on the moves of one walk (backtracking included); 0 = automatic
             (2 x free cells + 2, which a backtracking walk never exceeds).
@@ -133,6 +138,7 @@ class ACOConfig:
     taut: bool = False
     select: str = "grid"
     turn_tolerance: float = 0.0
+    fitness: str = "grid"
     dead_end: str = "backtrack"
     max_steps: int = 0
     corner_cutting: bool = False
@@ -174,6 +180,8 @@ class ACOConfig:
             raise ValueError(f"{me}: heuristic must be one of {HEURISTICS}, got {self.heuristic!r}")
         if self.select not in SELECTS:
             raise ValueError(f"{me}: select must be one of {SELECTS}, got {self.select!r}")
+        if self.fitness not in FITNESSES:
+            raise ValueError(f"{me}: fitness must be one of {FITNESSES}, got {self.fitness!r}")
         if self.tau_unit not in TAU_UNITS:
             raise ValueError(f"{me}: tau_unit must be one of {TAU_UNITS}, got {self.tau_unit!r}")
         if self.elite_path not in ELITE_PATHS:
@@ -530,6 +538,53 @@ def _update_core(
 
 
 @njit(cache=True)
+def _path_hash(paths: np.ndarray, a: int, n: int) -> int:
+    """64-bit FNV-1a hash of ant ``a``'s first ``n`` cells (wrapping arithmetic)."""
+    h = np.uint64(14695981039346656037)
+    for i in range(n):
+        h = (h ^ np.uint64(paths[a, i])) * np.uint64(1099511628211)
+    return np.int64(h)
+
+
+@njit(cache=True)
+def _key_node_lengths(
+    cells: np.ndarray,
+    paths: np.ndarray,
+    counts: np.ndarray,
+    lengths: np.ndarray,
+    ends_uw: np.ndarray,
+    resolution: float,
+    corner_cutting: bool,
+    cache: dict,
+) -> None:
+    """Replace each arrived ant's grid length by the length of its key-node path (metres):
+    cell centres, with the exact start and goal at the ends (as ``AntColonyPlanner.plan``).
+    ``cache`` maps a path's hash (its cells) to that length across the iterations of a run."""
+    width = cells.shape[1]
+    for a in range(lengths.shape[0]):
+        n = counts[a]
+        if n == 0 or not np.isfinite(lengths[a]):
+            continue
+        key = _path_hash(paths, a, n)
+        if key in cache:
+            lengths[a] = cache[key]
+            continue
+        uw = np.empty((n, 2))
+        for i in range(n):
+            uw[i, 0] = paths[a, i] % width + 0.5
+            uw[i, 1] = paths[a, i] // width + 0.5
+        uw[0] = ends_uw[0]
+        uw[n - 1] = ends_uw[1]
+        keep = _greedy(cells, uw, corner_cutting)
+        total = 0.0
+        for i in range(1, keep.shape[0]):
+            p, q = uw[keep[i - 1]], uw[keep[i]]
+            total += math.hypot(q[0] - p[0], q[1] - p[1])
+        lengths[a] = total * resolution
+        cache[key] = lengths[a]
+
+
+@njit(cache=True)
 def _colony(
     nbr: np.ndarray,
     step_len: np.ndarray,
@@ -557,8 +612,15 @@ def _colony(
     best_path: np.ndarray,
     iter_paths: np.ndarray,
     iter_counts: np.ndarray,
+    fit_cells: np.ndarray,
+    ends_uw: np.ndarray,
+    resolution: float,
+    corner_cutting: bool,
 ) -> tuple[int, int]:
     """Run every iteration; return (cells in the best path, iteration it was first found).
+
+    If ``fit_cells`` (the map's blocked cells) has rows, the ants are ranked and rewarded by
+    their key-node path length instead of their grid length (``ACOConfig.fitness``).
 
     ``history[N-1]`` receives the best length after iteration N; ``best_path`` the best path's
     flat cells (its length is the first value returned, 0 if no ant ever reached the goal).
@@ -582,6 +644,7 @@ def _colony(
     best_len = np.inf
     best_cnt = 0
     it_best = 0
+    kn_cache = Dict.empty(key_type=types.int64, value_type=types.float64)
     for it in range(n_iter):
         alpha = alpha_s[it]
         beta = beta_s[it]
@@ -615,6 +678,10 @@ def _colony(
             counts,
             lengths,
         )
+        if fit_cells.shape[0] > 0:
+            _key_node_lengths(
+                fit_cells, paths, counts, lengths, ends_uw, resolution, corner_cutting, kn_cache
+            )
         a_best = 0
         for a in range(1, n_ants):
             if lengths[a] < lengths[a_best]:
@@ -685,7 +752,7 @@ class AntColonyPlanner:
         if s == t:
             path = cells_to_polyline(grid, np.array([[sr, sc]]), s_pt, g_pt)
             return found_result(path, t0, cc, grid_path=np.array([[sr, sc]]), key_nodes=path.copy())
-        best_cells, history, it_best, candidates = self._run_colony(grid, s, t, gr, gc)
+        best_cells, history, it_best, candidates = self._run_colony(grid, s, t, gr, gc, s_pt, g_pt)
         if best_cells is None:
             return failed_result(
                 PlanResult(
@@ -697,22 +764,24 @@ class AntColonyPlanner:
                 t0,
             )
 
-        def finish(cells: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-            """(grid cells (row, col), key nodes, returned path) of a flat-cell grid path."""
+        def shorten(cells: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            """(grid cells (row, col), key nodes) of a flat-cell grid path."""
             crc = np.stack([cells // w, cells % w], axis=1)
             cpoly = cells_to_polyline(grid, crc, s_pt, g_pt)
-            ckeys = shorten_key_nodes(grid, cpoly, corner_cutting=cc)
+            return crc, shorten_key_nodes(grid, cpoly, corner_cutting=cc)
+
+        def finish(crc: np.ndarray, ckeys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            """(key nodes, returned path) of a grid path and its key nodes."""
             if c.key_nodes:
-                cpath = ckeys
                 if c.taut:
-                    cpath = taut_path(grid, ckeys, corner_cutting=cc)
-                    ckeys = cpath
-            else:
-                cpath = taut_path(grid, cpoly, corner_cutting=cc) if c.taut else cpoly
-            return crc, ckeys, cpath
+                    ckeys = taut_path(grid, ckeys, corner_cutting=cc)
+                return ckeys, ckeys
+            cpoly = cells_to_polyline(grid, crc, s_pt, g_pt)
+            return ckeys, taut_path(grid, cpoly, corner_cutting=cc) if c.taut else cpoly
 
         if c.select == "grid":
-            rc, keys, path = finish(best_cells)
+            rc, keys = shorten(best_cells)
+            keys, path = finish(rc, keys)
         else:
             # Every iteration's best grid path is finished; the returned one is the shortest
             # by key-node path ("key_nodes") or returned path ("taut"), earliest on ties. With
@@ -721,11 +790,10 @@ class AntColonyPlanner:
             done: dict[bytes, tuple[np.ndarray, np.ndarray, float, int]] = {}
             scored = []
             for it, cells in candidates:
-                crc = np.stack([cells // w, cells % w], axis=1)
-                cpoly = cells_to_polyline(grid, crc, s_pt, g_pt)
-                tag = shorten_key_nodes(grid, cpoly, corner_cutting=cc).tobytes()
+                crc, ckeys = shorten(cells)
+                tag = ckeys.tobytes()
                 if tag not in done:  # the finishing step depends on the key nodes only
-                    _, ck, cp = finish(cells)
+                    ck, cp = finish(crc, ckeys)
                     length = path_length(ck if c.select == "key_nodes" else cp)
                     turns = count_turns(cp) if c.turn_tolerance > 0 else 0
                     done[tag] = (ck, cp, length, turns)
@@ -749,7 +817,14 @@ class AntColonyPlanner:
         )
 
     def _run_colony(
-        self, grid: OccupancyGrid, s: int, t: int, gr: int, gc: int
+        self,
+        grid: OccupancyGrid,
+        s: int,
+        t: int,
+        gr: int,
+        gc: int,
+        start_xy: np.ndarray,
+        goal_xy: np.ndarray,
     ) -> tuple[np.ndarray | None, np.ndarray, int, list[tuple[int, np.ndarray]]]:
         c = self.config
         h, w = grid.shape
@@ -790,6 +865,9 @@ class AntColonyPlanner:
         keep = c.select != "grid"
         iter_paths = np.zeros((c.iterations, n) if keep else (0, 0), dtype=np.int64)
         iter_counts = np.zeros(c.iterations if keep else 0, dtype=np.int64)
+        by_key_nodes = c.fitness == "key_nodes"
+        fit_cells = np.ascontiguousarray(grid.cells if by_key_nodes else np.zeros((0, 0), bool))
+        ends_uw = np.ascontiguousarray(grid.grid_coords(np.array([start_xy, goal_xy])), dtype=float)
         best_cnt, it_best = _colony(
             nbr,
             step_len,
@@ -817,6 +895,10 @@ class AntColonyPlanner:
             best_path,
             iter_paths,
             iter_counts,
+            fit_cells,
+            ends_uw,
+            float(grid.resolution),
+            c.corner_cutting,
         )
         best_cells = best_path[:best_cnt].copy() if best_cnt > 0 else None
         candidates: list[tuple[int, np.ndarray]] = []

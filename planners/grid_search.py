@@ -245,14 +245,17 @@ def cells_to_polyline(
     centre, so the first and last segments stay inside one cell and cannot cut a corner.
     """
     pts = grid.cell_to_world(cells_rc) if len(cells_rc) else np.zeros((0, 2))
+    def differ(a: np.ndarray, b: np.ndarray) -> bool:
+        return bool(np.abs(a - b).max() > 1e-12)
+
     parts = []
-    if len(pts) == 0 or not np.allclose(pts[0], start, atol=1e-12):
+    if len(pts) == 0 or differ(pts[0], start):
         parts.append(start[None, :])
     parts.append(pts)
-    if len(pts) == 0 or not np.allclose(pts[-1], goal, atol=1e-12):
+    if len(pts) == 0 or differ(pts[-1], goal):
         parts.append(goal[None, :])
     out = np.concatenate(parts, axis=0)
-    if len(out) == 2 and np.allclose(out[0], out[1], atol=1e-12):
+    if len(out) == 2 and not differ(out[0], out[1]):
         out = out[:1]
     return out
 
@@ -389,12 +392,17 @@ class VisibilityConfig:
 
     Attributes:
         corner_cutting: allow squeezing between two blocked cells touching at a corner.
+        radius: metres; > 0 plans for a disc of that radius instead of a point (the exact
+            shortest path whose every point keeps ``radius`` from obstacles and the map's
+            edge, :mod:`planners.disc_path`; ``corner_cutting`` is then moot).
     """
 
     corner_cutting: bool = False
+    radius: float = 0.0
 
     def __post_init__(self) -> None:
         check_bool(type(self).__name__, "corner_cutting", self.corner_cutting)
+        check_number(type(self).__name__, "radius", self.radius, low=0.0)
 
 
 def corner_vertices(cells: np.ndarray, corner_cutting: bool = False) -> np.ndarray:
@@ -469,6 +477,8 @@ class VisibilityGraph:
         if failed is not None:
             return failed_result(failed, t0)
         s_pt, g_pt = pts
+        if self.config.radius > 0:
+            return self._plan_disc(grid, s_pt, g_pt, t0)
         ends = grid.grid_coords(np.array([s_pt, g_pt]))
         nodes = np.ascontiguousarray(np.concatenate([ends, corner_vertices(grid.cells, cc)]))
         ii, jj, ww = _visibility_edges(grid.cells, nodes, cc)
@@ -491,6 +501,20 @@ class VisibilityGraph:
         if len(path) == 2 and np.allclose(path[0], path[1], atol=1e-12):
             path = path[:1]
         return found_result(path, t0, cc, key_nodes=path.copy())
+
+    def _plan_disc(
+        self, grid: OccupancyGrid, s_pt: np.ndarray, g_pt: np.ndarray, t0: float
+    ) -> PlanResult:
+        from planners.disc_path import disc_shortest_path
+
+        cc = self.config.corner_cutting
+        path, length, why = disc_shortest_path(grid, s_pt, g_pt, self.config.radius)
+        if path is None:
+            status = PlanStatus.NO_PATH if why.startswith("no route") else PlanStatus.INVALID_QUERY
+            return failed_result(PlanResult(status, message=why, corner_cutting=cc), t0)
+        result = found_result(path, t0, cc, key_nodes=path.copy())
+        result.length = length  # arcs as arcs, not as the drawn chords
+        return result
 
 
 # --------------------------------------------------------------------- Moving AI files

@@ -10,16 +10,15 @@ obstacle.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
 from numba import njit
 from scipy import ndimage
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import dijkstra
 
 from iacodwa_gym.maps import OccupancyGrid, segment_free_uw
-from planners.grid_search import _visibility_edges, corner_vertices
+from planners.grid_search import corner_vertices
 
 
 @njit(cache=True)
@@ -44,6 +43,55 @@ def _greedy(cells: np.ndarray, uw: np.ndarray, corner_cutting: bool) -> np.ndarr
         keep[m] = n - 1
         m += 1
     return keep[:m]
+
+
+@njit(cache=True)
+def _shortest_through(
+    cells: np.ndarray, nodes: np.ndarray, n_path: int, corner_cutting: bool
+) -> np.ndarray:
+    """Dijkstra from node 0 to node ``n_path - 1`` over straight segments in sight; the first
+    ``n_path`` nodes are the input path, whose own segments count as joined even if not free.
+    Sight is tested only for a segment that would shorten a tentative distance. Returns the
+    node indices of the shortest route."""
+    n = nodes.shape[0]
+    dist = np.full(n, np.inf)
+    pred = np.full(n, -1, dtype=np.int64)
+    done = np.zeros(n, dtype=np.bool_)
+    dist[0] = 0.0
+    target = n_path - 1
+    for _ in range(n):
+        u = -1
+        best = np.inf
+        for i in range(n):
+            if not done[i] and dist[i] < best:
+                best = dist[i]
+                u = i
+        if u < 0 or u == target:
+            break
+        done[u] = True
+        for v in range(n):
+            if done[v]:
+                continue
+            d = best + math.hypot(nodes[v, 0] - nodes[u, 0], nodes[v, 1] - nodes[u, 1])
+            if d >= dist[v]:
+                continue
+            own = u < n_path and v < n_path and abs(u - v) == 1
+            if own or segment_free_uw(
+                cells, nodes[u, 0], nodes[u, 1], nodes[v, 0], nodes[v, 1], corner_cutting
+            ):
+                dist[v] = d
+                pred[v] = u
+    m = 1
+    k = target
+    while k != 0:
+        k = pred[k]
+        m += 1
+    order = np.empty(m, dtype=np.int64)
+    k = target
+    for i in range(m - 1, -1, -1):
+        order[i] = k
+        k = pred[k]
+    return order
 
 
 def key_node_indices(grid: OccupancyGrid, path: Any, corner_cutting: bool = False) -> np.ndarray:
@@ -118,10 +166,10 @@ def taut_path(
     h, w = grid.shape
     # Cells the path passes, sampled every quarter cell, dilated by the margin.
     seg = np.diff(uw, axis=0)
-    n_sub = np.maximum(np.ceil(np.abs(seg).max(axis=1) * 4).astype(int), 1)
-    samples = np.concatenate(
-        [uw[i] + seg[i] * np.linspace(0, 1, n + 1)[:, None] for i, n in enumerate(n_sub)]
-    )
+    n_sub = np.maximum(np.ceil(np.abs(seg).max(axis=1) * 4).astype(int), 1) + 1
+    k = np.repeat(np.arange(len(seg)), n_sub)
+    t = np.concatenate([np.linspace(0.0, 1.0, m) for m in n_sub])[:, None]
+    samples = uw[k] + seg[k] * t
     tube = np.zeros((h, w), dtype=bool)
     r = np.clip(np.floor(samples[:, 1]).astype(int), 0, h - 1)
     c = np.clip(np.floor(samples[:, 0]).astype(int), 0, w - 1)
@@ -135,19 +183,9 @@ def taut_path(
     # Vertex (ku, kw) touches cells rows kw-1..kw, cols ku-1..ku (padded: kw..kw+1, ku..ku+1).
     near = tpad[kw, ku] | tpad[kw, ku + 1] | tpad[kw + 1, ku] | tpad[kw + 1, ku + 1]
     nodes = np.ascontiguousarray(np.concatenate([uw, corners[near]]))
-    ii, jj, ww = _visibility_edges(grid.cells, nodes, bool(corner_cutting))
     # The input's own segments are kept even if not free, so a route always exists.
-    k = np.arange(len(p) - 1)
-    ii = np.concatenate([ii, k])
-    jj = np.concatenate([jj, k + 1])
-    ww = np.concatenate([ww, np.hypot(*seg.T)])
-    n = len(nodes)
-    adj = csr_matrix((np.maximum(ww, 1e-300), (ii, jj)), shape=(n, n))
-    _, pred = dijkstra(adj, directed=False, indices=0, return_predecessors=True)
-    order = [len(p) - 1]
-    while order[-1] != 0:
-        order.append(int(pred[order[-1]]))
-    out_uw = nodes[order[::-1]]
+    order = _shortest_through(grid.cells, nodes, len(p), bool(corner_cutting))
+    out_uw = nodes[order]
     x = grid.origin[0] + out_uw[:, 0] * grid.resolution
     y = grid.origin[1] + (grid.height - out_uw[:, 1]) * grid.resolution
     out = np.stack([x, y], axis=1)

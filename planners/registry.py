@@ -12,8 +12,9 @@ iaco-exp1      + pseudo-random transition (Eq. 7), adaptive q0 (Eq. 8), alpha/be
 iaco-exp2      + the heuristic of Eqs. (5)-(6), a 0.7, b 0.3
 iaco-exp3      + dynamic grading, differentiated update, reward/penalty (Eqs. 10-17), R 0.95
 iaco           + key-node path optimisation (Section 3.2.4): the article's full IACO
-iaco-taut      iaco + documented refinements (extensions, not in the article): every
-               iteration's best path is key-noded and pulled taut over obstacle corners; the
+iaco-taut      iaco + documented refinements (extensions, not in the article): ants ranked
+               by key-node length, pheromone bounded to [0.1, 10] Q/L_ref, every
+               iteration's best path key-noded and pulled taut over obstacle corners; the
                shortest wins, fewer turns breaking near-ties (1.5% length slack)
 iaco-fusion    the global planner of IACO-DWA: the same preset as iaco-taut, under a name
                the fusion keeps even if the best variant changes
@@ -54,9 +55,18 @@ _IACO_EXP1: dict[str, Any] = {
 _IACO_EXP2 = {**_IACO_EXP1, "heuristic": "paper", "a": 0.7, "b": 0.3}
 _IACO_EXP3 = {**_IACO_EXP2, "graded_update": True, "elite_update": True, "R": 0.95}
 _IACO = {**_IACO_EXP3, "key_nodes": True}
-# Refinements (docs/PLANNERS.md, "Extensions"): choose among every iteration's best path by
+# Refinements (docs/PLANNERS.md, "Extensions"): ants ranked and rewarded by their key-node
+# length, pheromone bounded to [0.1, 10] x Q/L_ref; choose among every iteration's best path by
 # the length after key nodes + taut pulling; within 1.5% of the shortest, fewer turns win.
-_IACO_TAUT = {**_IACO, "taut": True, "select": "taut", "turn_tolerance": 0.015}
+_IACO_TAUT = {
+    **_IACO,
+    "fitness": "key_nodes",
+    "tau_min": 0.1,
+    "tau_max": 10.0,
+    "taut": True,
+    "select": "taut",
+    "turn_tolerance": 0.015,
+}
 
 
 @dataclasses.dataclass(frozen=True)

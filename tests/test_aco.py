@@ -271,7 +271,7 @@ def test_select_key_nodes_and_taut_never_worse():
     s, g = centre(grid, 0, 0), centre(grid, 11, 11)
     base = make_planner("iaco", seed=3, **FAST).plan(grid, s, g)
     sel = make_planner("iaco", seed=3, select="key_nodes", **FAST).plan(grid, s, g)
-    taut = make_planner("iaco-taut", seed=3, turn_tolerance=0.0, **FAST).plan(grid, s, g)
+    taut = make_planner("iaco", seed=3, select="taut", taut=True, **FAST).plan(grid, s, g)
     assert sel.length <= base.length + 1e-9
     assert taut.length <= sel.length + 1e-9
     assert grid.polyline_free(taut.path, False)
