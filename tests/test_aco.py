@@ -24,6 +24,7 @@ from planners.aco import (
     q0_schedule,
     weight_schedule,
 )
+from iacodwa_gym.metrics import path_length
 from planners.base import PlanStatus
 from planners.registry import make_planner, planner_names
 
@@ -185,6 +186,7 @@ def test_reward_penalty_eqs15_17_and_bounds():
         ({"elite_path": "best"}, "elite_path"),
         ({"select": "shortest"}, "select"),
         ({"turn_tolerance": -0.1}, "turn_tolerance"),
+        ({"fitness": "turns"}, "fitness"),
         ({"beta": float("nan")}, "beta"),
     ],
 )
@@ -347,6 +349,24 @@ def test_iaco_fusion_is_the_taut_variant():
     p = planner_params("iaco-fusion")
     assert p["key_nodes"] and p["taut"] and p["select"] == "taut"
     assert p["heuristic"] == "paper" and p["graded_update"] and p["elite_update"]
+    assert p["fitness"] == "key_nodes" and (p["tau_min"], p["tau_max"]) == (0.1, 10.0)
+
+
+def test_key_node_fitness_ranks_ants_by_their_key_node_length():
+    grid = maze()
+    s, g = centre(grid, 0, 0), centre(grid, 11, 11)
+    grid_fit = make_planner("iaco", seed=5, **FAST).plan(grid, s, g)
+    kn_fit = make_planner("iaco", seed=5, fitness="key_nodes", **FAST).plan(grid, s, g)
+    assert grid_fit.found and kn_fit.found
+    # The grid fitness records grid lengths; the returned path is shorter after key nodes.
+    assert grid_fit.history[-1] == pytest.approx(path_length(grid_fit.grid_path + 0.5))
+    assert grid_fit.length < grid_fit.history[-1]
+    # The key-node fitness records key-node lengths: the returned path's own length, computed
+    # in the compiled colony exactly as key_nodes() computes it afterwards.
+    assert kn_fit.history[-1] == pytest.approx(kn_fit.length, abs=1e-9)
+    assert np.all(np.diff(kn_fit.history) <= 1e-12)
+    again = make_planner("iaco", seed=5, fitness="key_nodes", **FAST).plan(grid, s, g)
+    assert np.array_equal(again.path, kn_fit.path)
 
 
 @pytest.mark.skipif(not ACO_MAP.is_file(), reason="shared/benchmarks not present")
