@@ -86,9 +86,7 @@ def _segment_box_d2(ax: float, ay: float, bx: float, by: float, u0: float, w0: f
 
 
 @njit(cache=True)
-def _segment_clear(
-    cells: np.ndarray, ax: float, ay: float, bx: float, by: float, r: float
-) -> bool:
+def _segment_clear(cells: np.ndarray, ax: float, ay: float, bx: float, by: float, r: float) -> bool:
     """Whether every point of segment a-b is at least r from every blocked cell and the edge."""
     h, w = cells.shape
     lim = r - _EPS
@@ -117,9 +115,7 @@ def _segment_clear(
 
 
 @njit(cache=True)
-def _arc_clear(
-    cells: np.ndarray, cx: float, cy: float, r: float, a0: float, sweep: float
-) -> bool:
+def _arc_clear(cells: np.ndarray, cx: float, cy: float, r: float, a0: float, sweep: float) -> bool:
     """Whether the arc of radius r about (cx, cy) from angle a0 over ``sweep`` radians (signed)
     keeps r from every blocked cell, sampled every degree."""
     h, w = cells.shape

@@ -33,7 +33,10 @@ reasons and measurements are in docs/DWA.md, "Fusion"):
   (towards the sub-goal now, and at the sub-goal towards the next key node, less the braking
   distance) stays within that distance of the corner; ``turn_rate_cap`` caps the DWA's turn
   rate (constant-omega rollouts with a fast turn rate but a slow angular acceleration make the
-  robot overshoot and spin); ``body_margin`` enlarges the body the DWA checks.
+  robot overshoot and spin); ``body_margin`` enlarges the body the DWA checks;
+  ``rotate_in_place`` makes the robot turn on the spot while it faces more than that angle
+  away from its sub-goal (at the start, or after a sharp switch), which a differential drive
+  can do and a wide arc wastes length on.
 * **Eq. (24)** (``safety_reference``): R measured from the robot's centre ("centre", the
   article's point robot on a grid, R = sqrt(2)/4 L) or from its body ("body").
 * **Stuck recovery**: if the remaining route length has not dropped by ``progress_epsilon`` for
@@ -101,6 +104,9 @@ class FusionConfig:
         admissibility: the DWA's reading of Eq. (21), "whole" or "braking" (``DWAConfig``).
         turn_eval: with ``horizon="adaptive"``, also score earlier when a turn is needed.
         turn_rate_cap: rad/s, an upper bound on the DWA's turn rate (None: the robot's).
+        rotate_in_place: radians; while the heading error towards the sub-goal exceeds it,
+            the speed limit is 0, so the robot brakes and turns on the spot instead of driving
+            a wide arc (None: off).
     """
 
     planner: str | None = "iaco"
@@ -127,6 +133,7 @@ class FusionConfig:
     admissibility: str = "whole"
     turn_eval: bool = True
     turn_rate_cap: float | None = None
+    rotate_in_place: float | None = None
 
     def __post_init__(self) -> None:
         me = "FusionConfig"
@@ -162,6 +169,10 @@ class FusionConfig:
                 raise ValueError(f"{me}.{name} must be an integer >= 0, got {value!r}")
         if self.turn_rate_cap is not None:
             check_number(me, "turn_rate_cap", self.turn_rate_cap, low=0.0, low_open=True)
+        if self.rotate_in_place is not None:
+            check_number(
+                me, "rotate_in_place", self.rotate_in_place, low=0.0, high=math.pi, low_open=True
+            )
         dwa_fields = {f.name for f in dataclasses.fields(DWAConfig)} - {"improved"}
         unknown = sorted(set(self.dwa_params) - dwa_fields)
         if unknown:
@@ -187,6 +198,7 @@ _TRACKING: dict[str, Any] = {
     "corner_tolerance": 0.15,
     "corner_turn_rate": 0.7,
     "turn_rate_cap": math.radians(90.0),
+    "rotate_in_place": math.radians(60.0),
     "safety_reference": "centre",
     "admissibility": "braking",
 }
@@ -519,6 +531,8 @@ class FusionPolicy(Policy):
         a = goal - pose[:2]
         # The turn the robot must make now, towards the sub-goal.
         psi = abs(float(_wrap_angle(math.atan2(a[1], a[0]) - pose[2])))
+        if self.config.rotate_in_place is not None and psi > self.config.rotate_in_place:
+            return 0.0
         limit = _turn_speed(psi, omega, tol)
         if next_goal is None:
             # Final approach: arrive as if to stop at the goal (sqrt(2 dec_v d)), and no faster

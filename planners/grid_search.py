@@ -245,6 +245,7 @@ def cells_to_polyline(
     centre, so the first and last segments stay inside one cell and cannot cut a corner.
     """
     pts = grid.cell_to_world(cells_rc) if len(cells_rc) else np.zeros((0, 2))
+
     def differ(a: np.ndarray, b: np.ndarray) -> bool:
         return bool(np.abs(a - b).max() > 1e-12)
 
@@ -453,6 +454,19 @@ def _visibility_edges(
     return ii[:m], jj[:m], ww[:m]
 
 
+def visibility_graph(
+    grid: OccupancyGrid, start: Any, goal: Any, corner_cutting: bool = False
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The visibility graph of ``start`` (node 0), ``goal`` (node 1) and the obstacles'
+    convex corners: (nodes (u, w) in cells, edge ends i, j, edge lengths in cells)."""
+    ends = grid.grid_coords(np.array([start, goal], dtype=float))
+    nodes = np.ascontiguousarray(
+        np.concatenate([ends, corner_vertices(grid.cells, corner_cutting)])
+    )
+    ii, jj, ww = _visibility_edges(grid.cells, nodes, corner_cutting)
+    return nodes, ii, jj, ww
+
+
 class VisibilityGraph:
     """Exact any-angle shortest path: Dijkstra on the visibility graph of the start, the goal
     and the obstacles' convex corners (:func:`corner_vertices`), joined by exact line of sight.
@@ -479,9 +493,7 @@ class VisibilityGraph:
         s_pt, g_pt = pts
         if self.config.radius > 0:
             return self._plan_disc(grid, s_pt, g_pt, t0)
-        ends = grid.grid_coords(np.array([s_pt, g_pt]))
-        nodes = np.ascontiguousarray(np.concatenate([ends, corner_vertices(grid.cells, cc)]))
-        ii, jj, ww = _visibility_edges(grid.cells, nodes, cc)
+        nodes, ii, jj, ww = visibility_graph(grid, s_pt, g_pt, cc)
         n = len(nodes)
         # Tiny positive floor: csgraph treats explicit zeros as missing edges.
         adj = csr_matrix((np.maximum(ww, 1e-300), (ii, jj)), shape=(n, n))

@@ -6,10 +6,13 @@ wall time of full ``iacodwa`` episodes on ``paper_50x50`` (target <= 2 s) with a
 ``aco_classic_20x20`` and ``paper_50x50``.
 
 ``python scripts/bench_fusion.py --tables [--seeds 3] [--generated 10] [--json FILE]``: the
-quality tables of docs/DWA.md ("Fusion"): success, collisions, executed length against the
-exact any-angle shortest path (planner ``visibility`` on the raw map, centre of the robot from
-start to goal), and turns, for every policy on every shipped map (``--seeds`` episodes each,
-random initial heading) and on ``--generated`` fresh maps of every generator family.
+quality tables of docs/DWA.md ("Fusion"): success, collisions, executed length against two
+exact references, and turns, for every policy on every shipped map (``--seeds`` episodes each,
+random initial heading) and on ``--generated`` fresh maps of every generator family. The
+references: "point", the exact any-angle shortest path of the robot's centre on the raw map
+(planner ``visibility``), which no robot with a body can drive; "body", the exact shortest
+path of a disc of the robot's radius (``visibility`` with ``radius``: every point keeps the
+radius from obstacles), the shortest drive there is.
 
 Every episode is one ``gym.make`` + ``reset(seed)``; the reference is planned on the map and
 start / goal that ``reset`` returned. Lengths are metres, times seconds.
@@ -60,6 +63,35 @@ def reference_length(grid: Any, start: Any, goal: Any) -> tuple[float, str]:
     return math.nan, "none"
 
 
+def references(grid: Any, start: Any, goal: Any, radius: float) -> dict[str, Any]:
+    """The point reference (:func:`reference_length`) and the exact shortest path for a disc
+    of the robot's ``radius`` (``visibility`` with ``radius``; NaN if the disc has none)."""
+    from planners.registry import make_planner
+
+    point, name = reference_length(grid, start, goal)
+    body = make_planner("visibility", radius=radius).plan(grid, start, goal)
+    return {
+        "reference_length": point,
+        "reference": name,
+        "body_reference_length": float(body.length) if body.found else math.nan,
+    }
+
+
+def with_ratios(episode: dict[str, Any], refs: dict[str, Any]) -> dict[str, Any]:
+    """``episode`` with the references and its completed length over each: the executed path
+    plus the straight line left from where the episode ended to the goal (the env ends an
+    episode within ``goal_tolerance``, 0.2 m, while the references end at the goal)."""
+    episode.update(refs)
+    done = episode["path_length"] + episode["to_goal_m"]
+    for key, ref in (
+        ("length_ratio", "reference_length"),
+        ("body_length_ratio", "body_reference_length"),
+    ):
+        r = refs[ref]
+        episode[key] = done / r if r > 0 else math.nan
+    return episode
+
+
 def play(
     policy: str,
     env_kwargs: dict[str, Any],
@@ -72,10 +104,11 @@ def play(
     env = gym.make("IndoorAGV-v0", **env_kwargs)
     try:
         obs, info = env.reset(seed=seed)
-        ref, ref_name = (
-            reference_length(info["grid"], info["start"], info["goal"])
+        goal = np.asarray(info["goal"], dtype=float)
+        refs = (
+            references(info["grid"], info["start"], info["goal"], info["robot"].radius)
             if reference
-            else (math.nan, "")
+            else {"reference_length": math.nan, "reference": "", "body_reference_length": math.nan}
         )
         pol = make_policy(policy, seed=seed, **(policy_kwargs or {}))
         t_act = t_env = 0.0
@@ -102,15 +135,14 @@ def play(
             "collision": bool(m["collision"]),
             "reason": m["reason"],
             "path_length": float(m["path_length"]),
+            "to_goal_m": float(np.hypot(*(np.asarray(info["pose"][:2]) - goal))),
             "turns": int(m["turns"]),
             "time_s": float(m["time_s"]),
             "min_clearance": float(m["min_clearance"]),
-            "reference_length": ref,
-            "reference": ref_name,
-            "length_ratio": float(m["path_length"]) / ref if ref > 0 else math.nan,
             "replans": int(getattr(pol, "replans", 0)),
             "wall_time_s": wall,
         }
+        with_ratios(out, refs)
         if profile:
             out["profile_s"] = {
                 "policy_reset": t_reset,
@@ -127,6 +159,7 @@ def summarise(episodes: list[dict[str, Any]]) -> dict[str, Any]:
     """Success / collisions / length ratio / turns over a list of episodes of one policy."""
     ok = [e for e in episodes if e["success"]]
     ratios = np.array([e["length_ratio"] for e in ok], dtype=float)
+    body = np.array([e["body_length_ratio"] for e in ok], dtype=float)
     turns = np.array([e["turns"] for e in ok], dtype=float)
     return {
         "episodes": len(episodes),
@@ -135,6 +168,9 @@ def summarise(episodes: list[dict[str, Any]]) -> dict[str, Any]:
         "ratio_mean": float(ratios.mean()) if len(ok) else math.nan,
         "ratio_max": float(ratios.max()) if len(ok) else math.nan,
         "within_8pct": int(np.sum(ratios <= TARGET_LENGTH_RATIO)),
+        "body_ratio_mean": float(body.mean()) if len(ok) else math.nan,
+        "body_ratio_max": float(body.max()) if len(ok) else math.nan,
+        "body_within_8pct": int(np.sum(body <= TARGET_LENGTH_RATIO)),
         "turns_mean": float(turns.mean()) if len(ok) else math.nan,
         "wall_mean_s": float(np.mean([e["wall_time_s"] for e in episodes])),
     }
@@ -157,24 +193,21 @@ def quality(
         # Seeds 1000+: maps none of the tests use.
         cases += [(fam, {"map": fam, "robot": robot}, 1000 + s) for s in range(generated)]
     episodes: list[dict[str, Any]] = []
-    refs: dict[tuple[str, int], tuple[float, str]] = {}
+    refs: dict[tuple[str, int], dict[str, Any]] = {}
+    keys = ("reference_length", "reference", "body_reference_length")
     for label, kwargs, seed in cases:
         for pol in policies:
             ep = play(pol, kwargs, seed, reference=(label, seed) not in refs)
             if (label, seed) in refs:
-                ref, ref_name = refs[(label, seed)]
-                ep.update(
-                    reference_length=ref,
-                    reference=ref_name,
-                    length_ratio=ep["path_length"] / ref if ref > 0 else math.nan,
-                )
-            refs[(label, seed)] = (ep["reference_length"], ep["reference"])
+                with_ratios(ep, refs[(label, seed)])
+            refs[(label, seed)] = {k: ep[k] for k in keys}
             ep["map"] = label
             episodes.append(ep)
             if progress:
                 print(
                     f"{label} {seed} {pol}: {ep['reason']} {ep['path_length']:.2f} m"
-                    f" x{ep['length_ratio']:.3f} {ep['turns']} turns"
+                    f" x{ep['length_ratio']:.3f} (body x{ep['body_length_ratio']:.3f})"
+                    f" {ep['turns']} turns"
                     f" {ep['wall_time_s']:.2f} s",
                     file=sys.stderr,
                     flush=True,
@@ -197,18 +230,25 @@ def quality(
 def markdown(result: dict[str, Any]) -> str:
     """The quality table as Markdown (one row per map or family and policy)."""
     lines = [
-        "| map | policy | success | collisions | length / exact (mean, max) | within 8% | turns |",
-        "| --- | --- | --- | --- | --- | --- | --- |",
+        "| map | policy | success | collisions | length / exact point (mean, max) | within 8%"
+        " | length / exact body (mean, max) | within 8% | turns |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for label, rows in result["table"].items():
         for pol, r in rows.items():
-            ratio = "-" if r["successes"] == 0 else f"{r['ratio_mean']:.3f}, {r['ratio_max']:.3f}"
-            turns = "-" if r["successes"] == 0 else f"{r['turns_mean']:.1f}"
-            within = "-" if r["successes"] == 0 else f"{r['within_8pct']}/{r['successes']}"
-            lines.append(
-                f"| `{label}` | {pol} | {r['successes']}/{r['episodes']} | {r['collisions']} |"
-                f" {ratio} | {within} | {turns} |"
-            )
+            n = r["successes"]
+            cells = [f"`{label}`", pol, f"{n}/{r['episodes']}", str(r["collisions"])]
+            for pre in ("", "body_"):
+                cells += (
+                    ["-", "-"]
+                    if n == 0
+                    else [
+                        f"{r[pre + 'ratio_mean']:.3f}, {r[pre + 'ratio_max']:.3f}",
+                        f"{r[pre + 'within_8pct']}/{n}",
+                    ]
+                )
+            cells.append("-" if n == 0 else f"{r['turns_mean']:.1f}")
+            lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 

@@ -12,7 +12,9 @@ run. Then A* and Theta* on a sample of the Moving AI scenarios. ``--quick`` (or
 from __future__ import annotations
 
 import argparse
+import heapq
 import json
+import math
 import sys
 import time
 from pathlib import Path
@@ -25,7 +27,7 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 from iacodwa_gym.maps import OccupancyGrid, load_map  # noqa: E402
-from planners.grid_search import read_scen  # noqa: E402
+from planners.grid_search import read_scen, visibility_graph  # noqa: E402
 from planners.registry import make_planner  # noqa: E402
 
 MAPS = ("aco_classic_20x20", "paper_50x50")
@@ -69,6 +71,46 @@ def _reduction(base: float, new: float) -> float:
     return float((base - new) / base) if base else 0.0
 
 
+def turns_front(
+    grid: OccupancyGrid, start: Any, goal: Any, corner_cutting: bool, max_turns: int = 12
+) -> dict[int, float]:
+    """Trade-off between turns and length among the paths that bend at obstacle corners (the
+    taut paths an any-angle planner or IACO's key nodes return): for each number of turns k,
+    the shortest such path with exactly k bends of 10 degrees or more (the count_turns
+    threshold), if it is shorter than every such path with fewer. Exact for these paths (a
+    label-setting search over (node, previous node, turns) on the visibility graph); a path
+    that bends in open space could have fewer turns, so for paths in general it is an upper
+    bound on the fewest turns, not a proof."""
+    nodes, ii, jj, ww = visibility_graph(grid, start, goal, corner_cutting)
+    adj: dict[int, list[tuple[int, float]]] = {}
+    for a, b, w in zip(ii.tolist(), jj.tolist(), ww.tolist()):
+        adj.setdefault(a, []).append((b, w))
+        adj.setdefault(b, []).append((a, w))
+    threshold = math.radians(10.0)
+    front: dict[int, float] = {}
+    heap: list[tuple[float, int, int, int]] = [(0.0, 0, 0, -1)]
+    seen: set[tuple[int, int, int]] = set()
+    while heap:
+        d, k, v, prev = heapq.heappop(heap)
+        if (k, v, prev) in seen:
+            continue
+        seen.add((k, v, prev))
+        if v == 1:
+            if all(k < kk for kk in front):
+                front[k] = d * grid.resolution
+            continue
+        for w, length in adj.get(v, []):
+            if w == prev:
+                continue
+            kk = k
+            if prev >= 0:
+                a, b = nodes[v] - nodes[prev], nodes[w] - nodes[v]
+                kk += abs(math.atan2(a[0] * b[1] - a[1] * b[0], a @ b)) >= threshold
+            if kk <= max_turns and (kk, w, v) not in seen:
+                heapq.heappush(heap, (d + length, kk, w, v))
+    return dict(sorted(front.items()))
+
+
 def bench_map(name: str, seeds: int, corner_cutting: bool) -> dict[str, Any]:
     grid = load_map(name)
     start, goal = grid.meta.start, grid.meta.goal
@@ -92,6 +134,10 @@ def bench_map(name: str, seeds: int, corner_cutting: bool) -> dict[str, Any]:
         }
     exact = out["reference"]["visibility"]["length"]
     theta_turns = out["reference"]["theta"]["turns"]
+    front = turns_front(grid, start, goal, corner_cutting)
+    out["turns_front"] = {str(k): v for k, v in front.items()}
+    # The fewest turns a corner-bending path within the mean-length target (5 %) can have.
+    out["fewest_turns_within_5pct"] = min(k for k, v in front.items() if v <= 1.05 * exact)
     colonies: dict[str, Any] = {}
     for planner in COLONIES:
         make_planner(planner, seed=0, corner_cutting=corner_cutting).plan(grid, start, goal)
@@ -140,7 +186,9 @@ def bench_map(name: str, seeds: int, corner_cutting: bool) -> dict[str, Any]:
             for stat in ("best", "mean")
         }
     out["comparisons"] = comparisons
-    out["targets"] = targets_of(colonies, comparisons, exact, theta_turns, grid.shape)
+    out["targets"] = targets_of(
+        colonies, comparisons, exact, theta_turns, grid.shape, out["fewest_turns_within_5pct"]
+    )
     return out
 
 
@@ -155,8 +203,14 @@ def targets_of(
     exact: float,
     theta_turns: int,
     shape: tuple[int, int],
+    fewest_turns: int,
 ) -> dict[str, Any]:
-    """Every quality target of the issue, measured against its threshold, per IACO variant."""
+    """Every quality target of the issue, measured against its threshold, per IACO variant.
+
+    A turns-reduction target is marked ``feasible: False`` where it asks for fewer turns than
+    any corner-bending path within 5 % of the exact length has (``fewest_turns``, see
+    :func:`turns_front`): a path returned by key nodes cannot meet it and the length targets
+    together."""
     limit = 0.05 if shape == (20, 20) else 0.3
     targets: dict[str, Any] = {}
     for planner in ("iaco", "iaco-taut"):
@@ -179,6 +233,9 @@ def targets_of(
             "iterations_reduction_vs_aco_mean": _target(mean["iterations_reduction"], ">=", 0.80),
             "median_time_s": _target(c["time_s"]["median"], "<=", limit, " s"),
         }
+        for stat in ("best", "mean"):
+            need = (1 - 0.60) * colonies["aco"]["turns"][stat]
+            targets[planner][f"turns_reduction_vs_aco_{stat}"]["feasible"] = fewest_turns <= need
         targets[planner]["all_pass"] = all(v["pass"] for v in targets[planner].values())
     return targets
 
@@ -228,6 +285,7 @@ def run(quick: bool = False) -> dict[str, Any]:
     summary = [
         f"{m['map']} cc={m['corner_cutting']} {p} {k}: {v['measured']:.4g} (target {v['target']})"
         f" {'PASS' if v['pass'] else 'FAIL'}"
+        + ("" if v.get("feasible", True) else " (no corner-bending path meets it within 5%)")
         for m in maps
         for p, tv in m["targets"].items()
         for k, v in tv.items()

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from iacodwa_gym.maps import OccupancyGrid
+from iacodwa_gym.metrics import path_length
 from planners.aco import (
     TURN_CLASSES,
     ACOConfig,
@@ -24,7 +25,6 @@ from planners.aco import (
     q0_schedule,
     weight_schedule,
 )
-from iacodwa_gym.metrics import path_length
 from planners.base import PlanStatus
 from planners.registry import make_planner, planner_names
 

@@ -334,3 +334,38 @@ def test_final_approach_hits_a_goal_at_the_papers_tolerance(name):
     for seed in (0, 3):
         ep = run_episode(EpisodeSpec(name, seed, env_kwargs))
         assert ep["reason"] == "goal", (seed, ep["reason"])
+
+
+def test_turns_on_the_spot_while_facing_away_from_the_sub_goal():
+    import gymnasium as gym
+
+    grid = open_room(12)
+    start, goal = (2.5, 6.5), (9.5, 6.5)
+    policy = make_policy("iacodwa", seed=0)
+    policy.reset(None, planner_info(grid, start, goal))
+    away = np.array([*start, np.pi])  # facing straight back
+    assert policy._speed_limit(away, np.array(goal), None) == 0.0
+    arcing = make_policy("iacodwa", seed=0, rotate_in_place=None)
+    arcing.reset(None, planner_info(grid, start, goal))
+    assert arcing._speed_limit(away, np.array(goal), None) > 0.0
+    with pytest.raises(ValueError, match="rotate_in_place"):
+        FusionConfig(rotate_in_place=4.0)
+
+    def drift_while_turning(**kwargs):
+        """Metres the centre moves until the robot faces within 60 deg of the goal."""
+        env = gym.make("IndoorAGV-v0", map=grid, start=start, goal=goal)
+        for seed in range(20):  # a seed whose random heading faces away from the goal
+            obs, info = env.reset(seed=seed)
+            if abs(info["pose"][2]) > np.radians(120):
+                break
+        pol = make_policy("iacodwa", seed=0, **kwargs)
+        pol.reset(obs, info)
+        while abs(info["pose"][2]) > np.radians(60):
+            obs, _, term, trunc, info = env.step(pol.predict(obs)[0])
+            pol.observe(info)
+            assert not (term or trunc)
+        env.close()
+        return float(np.hypot(*(np.asarray(info["pose"][:2]) - start)))
+
+    assert drift_while_turning() < 0.02
+    assert drift_while_turning(rotate_in_place=None) > 0.05
