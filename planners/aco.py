@@ -43,6 +43,7 @@ from planners.grid_search import (
     cells_to_polyline,
     check_bool,
     check_number,
+    corner_vertices,
     failed_result,
     found_result,
     neighbour_table,
@@ -770,14 +771,18 @@ class AntColonyPlanner:
             cpoly = cells_to_polyline(grid, crc, s_pt, g_pt)
             return crc, shorten_key_nodes(grid, cpoly, corner_cutting=cc)
 
+        corners = corner_vertices(grid.cells, cc) if c.taut else None
+
         def finish(crc: np.ndarray, ckeys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
             """(key nodes, returned path) of a grid path and its key nodes."""
             if c.key_nodes:
                 if c.taut:
-                    ckeys = taut_path(grid, ckeys, corner_cutting=cc)
+                    ckeys = taut_path(grid, ckeys, corner_cutting=cc, corners=corners)
                 return ckeys, ckeys
             cpoly = cells_to_polyline(grid, crc, s_pt, g_pt)
-            return ckeys, taut_path(grid, cpoly, corner_cutting=cc) if c.taut else cpoly
+            if c.taut:
+                return ckeys, taut_path(grid, cpoly, corner_cutting=cc, corners=corners)
+            return ckeys, cpoly
 
         if c.select == "grid":
             rc, keys = shorten(best_cells)

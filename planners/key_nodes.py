@@ -15,7 +15,6 @@ from typing import Any
 
 import numpy as np
 from numba import njit
-from scipy import ndimage
 
 from iacodwa_gym.maps import OccupancyGrid, segment_free_uw
 from planners.grid_search import corner_vertices
@@ -135,8 +134,34 @@ def key_nodes(
     return out
 
 
+@njit(cache=True)
+def _near_corners(uw: np.ndarray, corners: np.ndarray, h: int, w: int, margin: int) -> np.ndarray:
+    """Which corners (u, w) touch a cell within ``margin`` cells of the polyline ``uw``: the
+    cells the path passes (sampled every quarter cell), dilated by the margin."""
+    tube = np.zeros((h + 2, w + 2), dtype=np.bool_)  # padded by one cell
+    for i in range(uw.shape[0] - 1):
+        du, dw = uw[i + 1, 0] - uw[i, 0], uw[i + 1, 1] - uw[i, 1]
+        n = max(int(math.ceil(max(abs(du), abs(dw)) * 4.0)), 1)
+        for k in range(n + 1):
+            r = min(max(int(math.floor(uw[i, 1] + dw * k / n)), 0), h - 1)
+            c = min(max(int(math.floor(uw[i, 0] + du * k / n)), 0), w - 1)
+            for rr in range(max(r - margin, 0), min(r + margin, h - 1) + 1):
+                for cc in range(max(c - margin, 0), min(c + margin, w - 1) + 1):
+                    tube[rr + 1, cc + 1] = True
+    near = np.zeros(corners.shape[0], dtype=np.bool_)
+    for j in range(corners.shape[0]):
+        ku, kw = int(corners[j, 0]), int(corners[j, 1])
+        # Vertex (ku, kw) touches cells rows kw-1..kw, cols ku-1..ku (padded: kw..kw+1, ...).
+        near[j] = tube[kw, ku] or tube[kw, ku + 1] or tube[kw + 1, ku] or tube[kw + 1, ku + 1]
+    return near
+
+
 def taut_path(
-    grid: OccupancyGrid, path: Any, corner_cutting: bool = False, margin: int = 1
+    grid: OccupancyGrid,
+    path: Any,
+    corner_cutting: bool = False,
+    margin: int = 1,
+    corners: np.ndarray | None = None,
 ) -> np.ndarray:
     """Pull a free polyline taut over the obstacle corners near it (an extension, not in the
     article).
@@ -151,6 +176,8 @@ def taut_path(
         path: (N, 2) free polyline in metres.
         corner_cutting: as in :func:`key_nodes`.
         margin: cells around the path whose corners are candidates (>= 0).
+        corners: ``corner_vertices(grid.cells, corner_cutting)``, if the caller has it
+            (a planner that pulls many paths taut on one map computes it once).
 
     Returns:
         (K, 2) polyline in metres, never longer than ``path``, same ends.
@@ -162,26 +189,10 @@ def taut_path(
         raise ValueError(f"taut_path: margin must be >= 0 cells, got {margin}")
     if len(p) < 3:
         return p.copy()
-    uw = grid.grid_coords(p)
-    h, w = grid.shape
-    # Cells the path passes, sampled every quarter cell, dilated by the margin.
-    seg = np.diff(uw, axis=0)
-    n_sub = np.maximum(np.ceil(np.abs(seg).max(axis=1) * 4).astype(int), 1) + 1
-    k = np.repeat(np.arange(len(seg)), n_sub)
-    t = np.concatenate([np.linspace(0.0, 1.0, m) for m in n_sub])[:, None]
-    samples = uw[k] + seg[k] * t
-    tube = np.zeros((h, w), dtype=bool)
-    r = np.clip(np.floor(samples[:, 1]).astype(int), 0, h - 1)
-    c = np.clip(np.floor(samples[:, 0]).astype(int), 0, w - 1)
-    tube[r, c] = True
-    if margin > 0:
-        tube = ndimage.binary_dilation(tube, iterations=margin, structure=np.ones((3, 3), bool))
-    corners = corner_vertices(grid.cells, corner_cutting)
-    ku = corners[:, 0].astype(int)
-    kw = corners[:, 1].astype(int)
-    tpad = np.pad(tube, 1)
-    # Vertex (ku, kw) touches cells rows kw-1..kw, cols ku-1..ku (padded: kw..kw+1, ku..ku+1).
-    near = tpad[kw, ku] | tpad[kw, ku + 1] | tpad[kw + 1, ku] | tpad[kw + 1, ku + 1]
+    uw = np.ascontiguousarray(grid.grid_coords(p))
+    if corners is None:
+        corners = corner_vertices(grid.cells, corner_cutting)
+    near = _near_corners(uw, np.ascontiguousarray(corners), grid.shape[0], grid.shape[1], margin)
     nodes = np.ascontiguousarray(np.concatenate([uw, corners[near]]))
     # The input's own segments are kept even if not free, so a route always exists.
     order = _shortest_through(grid.cells, nodes, len(p), bool(corner_cutting))
