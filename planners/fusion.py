@@ -34,9 +34,9 @@ reasons and measurements are in docs/DWA.md, "Fusion"):
   distance) stays within that distance of the corner; ``turn_rate_cap`` caps the DWA's turn
   rate (constant-omega rollouts with a fast turn rate but a slow angular acceleration make the
   robot overshoot and spin); ``body_margin`` enlarges the body the DWA checks;
-  ``rotate_in_place`` makes the robot turn on the spot while it faces more than that angle
-  away from its sub-goal (at the start, or after a sharp switch), which a differential drive
-  can do and a wide arc wastes length on.
+  ``rotate_in_place`` makes a robot at rest turn on the spot while it faces more than that
+  angle away from its sub-goal (at the start, or once slowed for a sharp turn), which a
+  differential drive can do and a wide arc wastes length on.
 * **Eq. (24)** (``safety_reference``): R measured from the robot's centre ("centre", the
   article's point robot on a grid, R = sqrt(2)/4 L) or from its body ("body").
 * **Stuck recovery**: if the remaining route length has not dropped by ``progress_epsilon`` for
@@ -104,9 +104,9 @@ class FusionConfig:
         admissibility: the DWA's reading of Eq. (21), "whole" or "braking" (``DWAConfig``).
         turn_eval: with ``horizon="adaptive"``, also score earlier when a turn is needed.
         turn_rate_cap: rad/s, an upper bound on the DWA's turn rate (None: the robot's).
-        rotate_in_place: radians; while the heading error towards the sub-goal exceeds it,
-            the speed limit is 0, so the robot brakes and turns on the spot instead of driving
-            a wide arc (None: off).
+        rotate_in_place: radians; while the robot is at rest (it can stop within one step)
+            and its heading error towards the sub-goal exceeds this, the speed limit is 0, so
+            it turns on the spot instead of driving a wide arc (None: off).
     """
 
     planner: str | None = "iaco"
@@ -195,7 +195,7 @@ _TRACKING: dict[str, Any] = {
     "route_clearance": 0.1,
     "advance": "sight",
     "horizon": "adaptive",
-    "corner_tolerance": 0.15,
+    "corner_tolerance": 0.05,
     "corner_turn_rate": 0.7,
     "turn_rate_cap": math.radians(90.0),
     "rotate_in_place": math.radians(60.0),
@@ -513,6 +513,17 @@ class FusionPolicy(Policy):
             t = min(t, self.config.min_eval_time + psi / rate)
         return min(max(t, self.config.min_eval_time), base.predict_time)
 
+    def _turns_on_the_spot(self, pose: np.ndarray, speed: float, goal: np.ndarray) -> bool:
+        """Whether to hold the speed at 0 and turn in place: the robot is (nearly) at rest,
+        able to stop within one step, and faces more than ``rotate_in_place`` away from
+        ``goal``. A moving robot slows for the turn by :meth:`_speed_limit` instead (braking
+        from speed would carry it straight on for metres)."""
+        limit = self.config.rotate_in_place
+        if limit is None or abs(speed) > self.dwa.config.dec_v * self.dt + 1e-9:
+            return False
+        a = goal - pose[:2]
+        return abs(_wrap_angle(math.atan2(a[1], a[0]) - pose[2])) > limit
+
     def _speed_limit(
         self, pose: np.ndarray, goal: np.ndarray, next_goal: np.ndarray | None
     ) -> float | None:
@@ -531,8 +542,6 @@ class FusionPolicy(Policy):
         a = goal - pose[:2]
         # The turn the robot must make now, towards the sub-goal.
         psi = abs(float(_wrap_angle(math.atan2(a[1], a[0]) - pose[2])))
-        if self.config.rotate_in_place is not None and psi > self.config.rotate_in_place:
-            return 0.0
         limit = _turn_speed(psi, omega, tol)
         if next_goal is None:
             # Final approach: arrive as if to stop at the goal (sqrt(2 dec_v d)), and no faster
@@ -564,6 +573,7 @@ class FusionPolicy(Policy):
         goal = targets[self.index]
         next_goal = targets[self.index + 1] if self.index + 1 < len(targets) else None
         scan = None
+        backing_off = False
         if self.config.obstacles == "scan":
             scan = np.asarray(self.info["scan_points"])[np.asarray(self.info["scan_hit"])]
         if self.config.body_margin > 0 and scan is None:
@@ -573,6 +583,9 @@ class FusionPolicy(Policy):
             if float(self.grid.distance_field(pose[None, :2])[0]) <= r + 0.005:
                 goal = push_clear(self.grid, pose[:2], r + 0.1, step=0.05, iters=4)
                 next_goal = None
+                backing_off = True
+        # Turning on the spot gains no clearance, so not while backing off.
+        on_the_spot = not backing_off and self._turns_on_the_spot(pose, velocity[0], goal)
         decision = self.dwa.step(
             pose,
             velocity,
@@ -581,7 +594,7 @@ class FusionPolicy(Policy):
             next_goal=next_goal,
             route=self.route,
             eval_time=self._eval_time(goal, pose),
-            v_limit=self._speed_limit(pose, goal, next_goal),
+            v_limit=0.0 if on_the_spot else self._speed_limit(pose, goal, next_goal),
         )
         self._time += self.dt
         if self._stuck(pose, decision.ok):

@@ -344,10 +344,12 @@ def test_turns_on_the_spot_while_facing_away_from_the_sub_goal():
     policy = make_policy("iacodwa", seed=0)
     policy.reset(None, planner_info(grid, start, goal))
     away = np.array([*start, np.pi])  # facing straight back
-    assert policy._speed_limit(away, np.array(goal), None) == 0.0
+    assert policy._turns_on_the_spot(away, 0.0, np.array(goal))
+    assert not policy._turns_on_the_spot(away, 0.5, np.array(goal))  # moving: slow down first
+    assert not policy._turns_on_the_spot(np.array([*start, 0.5]), 0.0, np.array(goal))
     arcing = make_policy("iacodwa", seed=0, rotate_in_place=None)
     arcing.reset(None, planner_info(grid, start, goal))
-    assert arcing._speed_limit(away, np.array(goal), None) > 0.0
+    assert not arcing._turns_on_the_spot(away, 0.0, np.array(goal))
     with pytest.raises(ValueError, match="rotate_in_place"):
         FusionConfig(rotate_in_place=4.0)
 
