@@ -48,7 +48,7 @@ from planners.grid_search import (
     found_result,
     neighbour_table,
 )
-from planners.key_nodes import _greedy, taut_path
+from planners.key_nodes import key_node_scan, taut_path
 from planners.key_nodes import key_nodes as shorten_key_nodes
 
 HEURISTICS = ("edge", "goal", "paper")
@@ -540,8 +540,8 @@ def _update_core(
 
 @njit(cache=True)
 def _path_hash(paths: np.ndarray, a: int, n: int) -> int:
-    """64-bit FNV-1a hash of ant ``a``'s first ``n`` cells (wrapping arithmetic)."""
-    h = np.uint64(14695981039346656037)
+    """64-bit FNV-1a hash of ant ``a``'s first ``n`` cells and of ``n`` (wrapping)."""
+    h = np.uint64(14695981039346656037) ^ np.uint64(n)
     for i in range(n):
         h = (h ^ np.uint64(paths[a, i])) * np.uint64(1099511628211)
     return np.int64(h)
@@ -560,7 +560,8 @@ def _key_node_lengths(
 ) -> None:
     """Replace each arrived ant's grid length by the length of its key-node path (metres):
     cell centres, with the exact start and goal at the ends (as ``AntColonyPlanner.plan``).
-    ``cache`` maps a path's hash (its cells) to that length across the iterations of a run."""
+    ``cache`` maps a path's hash (its cells) to that length across the iterations of a run;
+    two different paths of one run share a 64-bit hash with a probability of about 1e-12."""
     width = cells.shape[1]
     for a in range(lengths.shape[0]):
         n = counts[a]
@@ -576,7 +577,7 @@ def _key_node_lengths(
             uw[i, 1] = paths[a, i] // width + 0.5
         uw[0] = ends_uw[0]
         uw[n - 1] = ends_uw[1]
-        keep = _greedy(cells, uw, corner_cutting)
+        keep = key_node_scan(cells, uw, corner_cutting)
         total = 0.0
         for i in range(1, keep.shape[0]):
             p, q = uw[keep[i - 1]], uw[keep[i]]

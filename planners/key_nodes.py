@@ -21,7 +21,9 @@ from planners.grid_search import corner_vertices
 
 
 @njit(cache=True)
-def _greedy(cells: np.ndarray, uw: np.ndarray, corner_cutting: bool) -> np.ndarray:
+def key_node_scan(cells: np.ndarray, uw: np.ndarray, corner_cutting: bool) -> np.ndarray:
+    """Indices of the key nodes of the polyline ``uw`` (grid coordinates), compiled: the
+    scan of Section 3.2.4 (see the module docstring)."""
     n = uw.shape[0]
     keep = np.empty(n, dtype=np.int64)
     keep[0] = 0
@@ -103,7 +105,7 @@ def key_node_indices(grid: OccupancyGrid, path: Any, corner_cutting: bool = Fals
     if len(p) == 0:
         return np.zeros(0, dtype=np.int64)
     uw = np.ascontiguousarray(grid.grid_coords(p))
-    return _greedy(grid.cells, uw, bool(corner_cutting))
+    return key_node_scan(grid.cells, uw, bool(corner_cutting))
 
 
 def key_nodes(
