@@ -341,20 +341,30 @@ def test_turns_on_the_spot_while_facing_away_from_the_sub_goal():
 
     grid = open_room(12)
     start, goal = (2.5, 6.5), (9.5, 6.5)
-    policy = make_policy("iacodwa", seed=0)
-    policy.reset(None, planner_info(grid, start, goal))
+    g = np.array(goal)
+
+    def fresh(**kwargs):
+        pol = make_policy("iacodwa", seed=0, **kwargs)
+        pol.reset(None, planner_info(grid, start, goal))
+        return pol
+
     away = np.array([*start, np.pi])  # facing straight back
-    assert policy._turns_on_the_spot(away, 0.0, np.array(goal))
-    assert not policy._turns_on_the_spot(away, 0.5, np.array(goal))  # moving: slow down first
-    assert not policy._turns_on_the_spot(np.array([*start, 0.5]), 0.0, np.array(goal))
-    arcing = make_policy("iacodwa", seed=0, rotate_in_place=None)
-    arcing.reset(None, planner_info(grid, start, goal))
-    assert not arcing._turns_on_the_spot(away, 0.0, np.array(goal))
+    policy = fresh()
+    assert policy._turns_on_the_spot(away, 0.0, g)  # at rest, facing away: turn in place
+    assert policy._turns_on_the_spot(np.array([*start, 0.5]), 0.0, g)  # 29 deg: still turning
+    assert not policy._turns_on_the_spot(np.array([*start, 0.1]), 0.0, g)  # within 10 deg
+    assert not policy._turns_on_the_spot(np.array([*start, 0.5]), 0.0, g)  # 29 < 60 deg
+    assert policy._turns_on_the_spot(away, 0.0, g)  # > 60 deg at rest again
+    assert not fresh()._turns_on_the_spot(away, 0.5, g)  # moving: it slows down first
+    assert fresh()._turns_on_the_spot(np.array([*start, 0.5]), 0.0, g)  # at the start: > 10
+    assert not fresh(rotate_in_place=None)._turns_on_the_spot(away, 0.0, g)
     with pytest.raises(ValueError, match="rotate_in_place"):
         FusionConfig(rotate_in_place=4.0)
+    with pytest.raises(ValueError, match="align_tolerance"):
+        FusionConfig(align_tolerance=0.0)
 
     def drift_while_turning(**kwargs):
-        """Metres the centre moves until the robot faces within 60 deg of the goal."""
+        """Metres the centre moves until the robot faces within 20 deg of the goal."""
         env = gym.make("IndoorAGV-v0", map=grid, start=start, goal=goal)
         for seed in range(20):  # a seed whose random heading faces away from the goal
             obs, info = env.reset(seed=seed)
@@ -362,7 +372,7 @@ def test_turns_on_the_spot_while_facing_away_from_the_sub_goal():
                 break
         pol = make_policy("iacodwa", seed=0, **kwargs)
         pol.reset(obs, info)
-        while abs(info["pose"][2]) > np.radians(60):
+        while abs(info["pose"][2]) > np.radians(20):
             obs, _, term, trunc, info = env.step(pol.predict(obs)[0])
             pol.observe(info)
             assert not (term or trunc)
