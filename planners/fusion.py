@@ -34,10 +34,9 @@ reasons and measurements are in docs/DWA.md, "Fusion"):
   distance) stays within that distance of the corner; ``turn_rate_cap`` caps the DWA's turn
   rate (constant-omega rollouts with a fast turn rate but a slow angular acceleration make the
   robot overshoot and spin); ``body_margin`` enlarges the body the DWA checks;
-  with ``rotate_in_place`` a robot at rest that faces more than that angle away from its
-  sub-goal (or, at the start of an episode or after a re-plan, more than
-  ``align_tolerance``) turns on the spot until it faces it within ``align_tolerance``, which
-  a differential drive can do and a wide arc wastes length (and a turn) on.
+  with ``align_tolerance`` a robot at rest at the start of an episode or of a re-plan first
+  turns on the spot until it faces its first sub-goal within that angle, which a
+  differential drive can do and a wide arc wastes length (and a turn) on.
 * **Eq. (24)** (``safety_reference``): R measured from the robot's centre ("centre", the
   article's point robot on a grid, R = sqrt(2)/4 L) or from its body ("body").
 * **Stuck recovery**: if the remaining route length has not dropped by ``progress_epsilon`` for
@@ -105,12 +104,9 @@ class FusionConfig:
         admissibility: the DWA's reading of Eq. (21), "whole" or "braking" (``DWAConfig``).
         turn_eval: with ``horizon="adaptive"``, also score earlier when a turn is needed.
         turn_rate_cap: rad/s, an upper bound on the DWA's turn rate (None: the robot's).
-        rotate_in_place: radians; when the robot is at rest (it can stop within one step)
-            and its heading error towards the sub-goal exceeds this, the speed limit is 0
-            until the error is within ``align_tolerance``: it turns on the spot instead of
-            driving a wide arc (None: off). At the start and after a re-plan the threshold is
-            ``align_tolerance`` itself.
-        align_tolerance: radians, the heading error at which turning on the spot ends.
+        align_tolerance: radians; at the start of an episode and of every re-plan, a robot at
+            rest whose heading error towards its first sub-goal exceeds this holds its speed
+            at 0 and turns on the spot until the error is within it (None: off).
     """
 
     planner: str | None = "iaco"
@@ -137,8 +133,7 @@ class FusionConfig:
     admissibility: str = "whole"
     turn_eval: bool = True
     turn_rate_cap: float | None = None
-    rotate_in_place: float | None = None
-    align_tolerance: float = math.radians(10.0)
+    align_tolerance: float | None = None
 
     def __post_init__(self) -> None:
         me = "FusionConfig"
@@ -174,13 +169,10 @@ class FusionConfig:
                 raise ValueError(f"{me}.{name} must be an integer >= 0, got {value!r}")
         if self.turn_rate_cap is not None:
             check_number(me, "turn_rate_cap", self.turn_rate_cap, low=0.0, low_open=True)
-        if self.rotate_in_place is not None:
+        if self.align_tolerance is not None:
             check_number(
-                me, "rotate_in_place", self.rotate_in_place, low=0.0, high=math.pi, low_open=True
+                me, "align_tolerance", self.align_tolerance, low=0.0, high=math.pi, low_open=True
             )
-        check_number(
-            me, "align_tolerance", self.align_tolerance, low=0.0, high=math.pi, low_open=True
-        )
         dwa_fields = {f.name for f in dataclasses.fields(DWAConfig)} - {"improved"}
         unknown = sorted(set(self.dwa_params) - dwa_fields)
         if unknown:
@@ -206,7 +198,7 @@ _TRACKING: dict[str, Any] = {
     "corner_tolerance": 0.05,
     "corner_turn_rate": 0.7,
     "turn_rate_cap": math.radians(90.0),
-    "rotate_in_place": math.radians(60.0),
+    "align_tolerance": math.radians(10.0),
     "safety_reference": "centre",
     "admissibility": "braking",
 }
@@ -456,9 +448,9 @@ class FusionPolicy(Policy):
         """Global path and route from ``origin`` to the goal (or just the goal)."""
         self.index = 0
         self._best_remaining = math.inf
-        self._aligning = False  # turning on the spot (rotate_in_place)
-        self._align_error = math.inf  # its heading error at the last step
-        self._fresh = True  # no step taken since this plan: align within align_tolerance
+        self._aligning = False  # turning on the spot (align_tolerance)
+        self._align_best = math.inf  # its smallest heading error so far
+        self._fresh = True  # no step taken since this plan
         self._last_progress_time = 0.0
         self._time = 0.0
         if self.config.planner is None:
@@ -525,25 +517,30 @@ class FusionPolicy(Policy):
         return min(max(t, self.config.min_eval_time), base.predict_time)
 
     def _turns_on_the_spot(self, pose: np.ndarray, speed: float, goal: np.ndarray) -> bool:
-        """Whether to hold the speed at 0 and turn in place (``FusionConfig.rotate_in_place``).
+        """Whether to hold the speed at 0 and turn in place (``FusionConfig.align_tolerance``).
 
-        Starts when the robot is at rest (it can stop within one step) and faces more than
-        ``rotate_in_place`` away from ``goal`` (more than ``align_tolerance`` at the start of
-        an episode or after a re-plan); lasts until it faces it within ``align_tolerance``.
-        A moving robot slows for a turn by :meth:`_speed_limit` instead (braking from speed
-        would carry it straight on for metres)."""
-        cfg = self.config
-        if cfg.rotate_in_place is None:
+        Only at the first step of a plan (the start of the episode, or a re-plan), and only if
+        the robot is at rest (it can stop within one step), faces more than
+        ``align_tolerance`` away from ``goal``, and could then drive straight at it (the line
+        keeps the body ``sight_clearance`` off obstacles); then until it faces ``goal``
+        within ``align_tolerance``. While it gains heading this is no stall (a slow robot
+        needs seconds for 180 deg; it can gain at most pi, so this cannot last)."""
+        tol = self.config.align_tolerance
+        if tol is None:
             return False
         a = goal - pose[:2]
         psi = abs(_wrap_angle(math.atan2(a[1], a[0]) - pose[2]))
-        self._align_error = psi
-        at_rest = abs(speed) <= self.dwa.config.dec_v * self.dt + 1e-9
-        if not self._aligning and at_rest:
-            self._aligning = psi > (cfg.align_tolerance if self._fresh else cfg.rotate_in_place)
-        self._fresh = False
-        if self._aligning and psi <= cfg.align_tolerance:
+        if self._fresh:
+            self._fresh = False
+            at_rest = abs(speed) <= self.dwa.config.dec_v * self.dt + 1e-9
+            if at_rest and psi > tol:
+                clear, _ = segment_clearance(self.grid, pose[:2], goal)
+                self._aligning = clear >= self.robot.radius + self.config.sight_clearance
+        if self._aligning and psi <= tol:
             self._aligning = False
+        if self._aligning and psi < self._align_best - 1e-3:
+            self._align_best = psi
+            self._last_progress_time = self._time
         return self._aligning
 
     def _speed_limit(
@@ -606,12 +603,8 @@ class FusionPolicy(Policy):
                 goal = push_clear(self.grid, pose[:2], r + 0.1, step=0.05, iters=4)
                 next_goal = None
                 backing_off = True
-        # Turning on the spot gains no clearance, so not while backing off. While it turns
-        # towards the sub-goal, the stall timer waits (a slow robot needs seconds for 180 deg).
-        previous_error = self._align_error
+        # Turning on the spot gains no clearance, so not while backing off.
         on_the_spot = not backing_off and self._turns_on_the_spot(pose, velocity[0], goal)
-        if on_the_spot and self._align_error < previous_error - 1e-3:
-            self._last_progress_time = self._time
         decision = self.dwa.step(
             pose,
             velocity,

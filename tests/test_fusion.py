@@ -336,7 +336,7 @@ def test_final_approach_hits_a_goal_at_the_papers_tolerance(name):
         assert ep["reason"] == "goal", (seed, ep["reason"])
 
 
-def test_turns_on_the_spot_while_facing_away_from_the_sub_goal():
+def test_turns_on_the_spot_at_the_start_until_facing_the_sub_goal():
     import gymnasium as gym
 
     grid = open_room(12)
@@ -350,16 +350,17 @@ def test_turns_on_the_spot_while_facing_away_from_the_sub_goal():
 
     away = np.array([*start, np.pi])  # facing straight back
     policy = fresh()
-    assert policy._turns_on_the_spot(away, 0.0, g)  # at rest, facing away: turn in place
-    assert policy._turns_on_the_spot(np.array([*start, 0.5]), 0.0, g)  # 29 deg: still turning
+    assert policy._turns_on_the_spot(away, 0.0, g)  # at rest at the start: turn in place
+    assert policy._turns_on_the_spot(np.array([*start, 0.5]), 0.0, g)  # 29 deg: still
     assert not policy._turns_on_the_spot(np.array([*start, 0.1]), 0.0, g)  # within 10 deg
-    assert not policy._turns_on_the_spot(np.array([*start, 0.5]), 0.0, g)  # 29 < 60 deg
-    assert policy._turns_on_the_spot(away, 0.0, g)  # > 60 deg at rest again
-    assert not fresh()._turns_on_the_spot(away, 0.5, g)  # moving: it slows down first
-    assert fresh()._turns_on_the_spot(np.array([*start, 0.5]), 0.0, g)  # at the start: > 10
-    assert not fresh(rotate_in_place=None)._turns_on_the_spot(away, 0.0, g)
-    with pytest.raises(ValueError, match="rotate_in_place"):
-        FusionConfig(rotate_in_place=4.0)
+    assert not policy._turns_on_the_spot(away, 0.0, g)  # only at the start of a plan
+    assert not fresh()._turns_on_the_spot(away, 0.5, g)  # moving: it slows for the turn
+    assert not fresh()._turns_on_the_spot(np.array([*start, 0.1]), 0.0, g)  # aligned already
+    assert not fresh(align_tolerance=None)._turns_on_the_spot(away, 0.0, g)
+    walled = open_room(12, wall=(slice(4, 8), 4))  # the sub-goal behind a wall: no turning
+    pol = make_policy("iacodwa", seed=0)
+    pol.reset(None, planner_info(walled, start, goal))
+    assert not pol._turns_on_the_spot(away, 0.0, g)
     with pytest.raises(ValueError, match="align_tolerance"):
         FusionConfig(align_tolerance=0.0)
 
@@ -380,4 +381,4 @@ def test_turns_on_the_spot_while_facing_away_from_the_sub_goal():
         return float(np.hypot(*(np.asarray(info["pose"][:2]) - start)))
 
     assert drift_while_turning() < 0.02
-    assert drift_while_turning(rotate_in_place=None) > 0.05
+    assert drift_while_turning(align_tolerance=None) > 0.05

@@ -342,3 +342,35 @@ def test_registry_names_params_and_errors():
         make_planner("aco", betta=3)
     with pytest.raises(ValueError, match="corner_cutting"):
         make_planner("theta", corner_cutting="yes")
+
+
+def _bench_planners():
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "scripts" / "bench_planners.py"
+    spec = importlib.util.spec_from_file_location("bench_planners", path)
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    return bench
+
+
+def test_turns_front_trades_turns_for_length():
+    bench = _bench_planners()
+    cells = np.zeros((6, 9), dtype=bool)
+    cells[1:5, 4] = True  # a wall with gaps above and below
+    grid = OccupancyGrid(cells, 1.0)
+    s, g = (0.5, 3.0), (8.5, 3.0)
+    assert bench.turns_front(OccupancyGrid(np.zeros((6, 9), bool), 1.0), s, g, False) == {
+        0: pytest.approx(8.0)
+    }
+    front = bench.turns_front(grid, s, g, False)
+    # Around the wall's end: the shortest path bends at both corners of it (2 turns); no
+    # corner-bending path has fewer.
+    exact = make_planner("visibility").plan(grid, s, g)
+    assert min(front) == 2 and front[2] == pytest.approx(exact.length)
+    cells[5, 4] = True  # only the top gap is left, and a post that forces a longer route
+    cells[0, 2] = True
+    front = bench.turns_front(OccupancyGrid(cells, 1.0), s, g, False)
+    lengths = [front[k] for k in sorted(front)]
+    assert all(a > b for a, b in zip(lengths, lengths[1:]))  # more turns only if shorter
