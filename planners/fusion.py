@@ -523,8 +523,9 @@ class FusionPolicy(Policy):
         the robot is at rest (it can stop within one step), faces more than
         ``align_tolerance`` away from ``goal``, and could then drive straight at it (the line
         keeps the body ``sight_clearance`` off obstacles); then until it faces ``goal``
-        within ``align_tolerance``. While it gains heading this is no stall (a slow robot
-        needs seconds for 180 deg; it can gain at most pi, so this cannot last)."""
+        within ``align_tolerance``, or until it has gained no heading for ``stuck_time``.
+        While it gains heading this is no stall (a slow robot needs seconds for 180 deg; it
+        can gain at most pi, so this cannot last)."""
         tol = self.config.align_tolerance
         if tol is None:
             return False
@@ -536,8 +537,10 @@ class FusionPolicy(Policy):
             if at_rest and psi > tol:
                 clear, _ = segment_clearance(self.grid, pose[:2], goal)
                 self._aligning = clear >= self.robot.radius + self.config.sight_clearance
-        if self._aligning and psi <= tol:
-            self._aligning = False
+        if self._aligning and (
+            psi <= tol or self._time - self._last_progress_time >= self.config.stuck_time
+        ):
+            self._aligning = False  # aligned, or the turn makes no headway: drive on
         if self._aligning and psi < self._align_best - 1e-3:
             self._align_best = psi
             self._last_progress_time = self._time

@@ -382,3 +382,20 @@ def test_turns_on_the_spot_at_the_start_until_facing_the_sub_goal():
 
     assert drift_while_turning() < 0.02
     assert drift_while_turning(align_tolerance=None) > 0.05
+
+
+def test_turning_on_the_spot_gives_up_when_the_heading_does_not_change():
+    grid = open_room(12)
+    start, goal = (2.5, 6.5), (9.5, 6.5)
+    policy = make_policy("iacodwa", seed=0, stuck_time=1.0)
+    policy.reset(None, planner_info(grid, start, goal, pose=(*start, np.pi)))
+    frozen = {"pose": (*start, np.pi), "velocity": (0.0, 0.0)}  # the robot does not turn
+    aligning = []
+    for _ in range(100):  # 10 s
+        policy.observe(frozen)
+        policy.act(None)
+        aligning.append(policy._aligning)
+    # Each plan turns in place for at most stuck_time without headway; the stall is seen
+    # (a re-plan, which tries once more) and, once re-plans are used up, it drives on.
+    assert aligning[0] and not aligning[-1]
+    assert policy.replans == policy.config.max_replans
