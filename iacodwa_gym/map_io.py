@@ -464,6 +464,8 @@ def parse_01(data: bytes, where: str = "<0/1 text>") -> np.ndarray:
                     " '1' obstacle)"
                 )
             row = np.array([t == "1" for t in tokens], dtype=bool)
+            if len(row) == 0:
+                raise MapError(f"{where}: line {line_no}: separators but no 0/1 entries")
         else:
             codes = np.frombuffer(line.encode("ascii"), dtype=np.uint8)
             if not np.isin(codes, (48, 49)).all():

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 from PIL import Image
 
@@ -739,6 +739,7 @@ def reference_01(data: bytes) -> np.ndarray | None:
 
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(data=st.binary(max_size=300), fmt=st.sampled_from(FORMATS + (".yml",)))
+@example(data=b",", fmt=".txt")  # found by the random search: a row of separators only
 def test_random_bytes_give_map_error_or_a_correct_map(scratch: Path, data: bytes, fmt: str) -> None:
     path = write(scratch / "fuzz" / f"f{fmt}", data)
     try:
