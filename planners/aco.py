@@ -558,8 +558,8 @@ def _key_node_lengths(
     corner_cutting: bool,
     cache: dict,
 ) -> None:
-    """Replace each arrived ant's grid length by the length of its key-node path (metres):
-    cell centres, with the exact start and goal at the ends (as ``AntColonyPlanner.plan``).
+    """Replace each arrived ant's grid length by the length of its key-node path (metres),
+    the path ``AntColonyPlanner.plan`` would shorten: cell centres and the exact ends.
     ``cache`` maps a path's hash (its cells) to that length across the iterations of a run;
     two different paths of one run share a 64-bit hash with a probability of about 1e-12."""
     width = cells.shape[1]
@@ -571,12 +571,21 @@ def _key_node_lengths(
         if key in cache:
             lengths[a] = cache[key]
             continue
-        uw = np.empty((n, 2))
+        # Cell centres, with the exact start and goal before and after them where they differ
+        # from their cells' centres (as grid_search.cells_to_polyline).
+        uw = np.empty((n + 2, 2))
+        m = 0
         for i in range(n):
-            uw[i, 0] = paths[a, i] % width + 0.5
-            uw[i, 1] = paths[a, i] // width + 0.5
-        uw[0] = ends_uw[0]
-        uw[n - 1] = ends_uw[1]
+            cu, cw = paths[a, i] % width + 0.5, paths[a, i] // width + 0.5
+            if i == 0 and max(abs(ends_uw[0, 0] - cu), abs(ends_uw[0, 1] - cw)) > 1e-12:
+                uw[m] = ends_uw[0]
+                m += 1
+            uw[m, 0], uw[m, 1] = cu, cw
+            m += 1
+        if max(abs(ends_uw[1, 0] - uw[m - 1, 0]), abs(ends_uw[1, 1] - uw[m - 1, 1])) > 1e-12:
+            uw[m] = ends_uw[1]
+            m += 1
+        uw = uw[:m]
         keep = key_node_scan(cells, uw, corner_cutting)
         total = 0.0
         for i in range(1, keep.shape[0]):

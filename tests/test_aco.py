@@ -424,3 +424,12 @@ def test_every_planner_in_a_one_cell_corridor(name):
         # Cutting a corridor corner turns twice by 45 degrees instead of once by 90.
         assert res.turns == 2 if not cc else res.turns in (2, 3, 4)
         assert res.length <= 16 + 1e-9
+
+
+def test_key_node_fitness_matches_the_returned_path_off_cell_centres():
+    grid = maze()
+    s, g = np.array(centre(grid, 0, 0)) + (0.3, -0.2), np.array(centre(grid, 11, 11)) + (-0.25, 0.3)
+    res = make_planner("iaco", seed=2, fitness="key_nodes", **FAST).plan(grid, s, g)
+    assert res.found
+    assert np.allclose(res.path[0], s) and np.allclose(res.path[-1], g)
+    assert res.history[-1] == pytest.approx(res.length, abs=1e-9)
