@@ -130,3 +130,22 @@ def test_too_narrow_or_too_close_is_a_status_not_a_crash():
 def test_bad_radius_is_named():
     with pytest.raises(ValueError, match="radius"):
         make_planner("visibility", radius=-0.1)
+
+
+def test_bench_fusion_scores_against_both_references():
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "scripts" / "bench_fusion.py"
+    spec = importlib.util.spec_from_file_location("bench_fusion", path)
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    cells = np.zeros((6, 9), dtype=bool)
+    cells[1:5, 4] = True
+    grid = OccupancyGrid(cells, 1.0)
+    refs = bench.references(grid, (0.5, 3.0), (8.5, 3.0), 0.177)
+    assert refs["reference"] == "visibility"
+    assert refs["body_reference_length"] > refs["reference_length"] > 8.0
+    episode = bench.with_ratios({"path_length": 9.0, "to_goal_m": 0.2}, refs)
+    assert episode["length_ratio"] == pytest.approx(9.2 / refs["reference_length"])
+    assert episode["body_length_ratio"] == pytest.approx(9.2 / refs["body_reference_length"])
