@@ -6,7 +6,9 @@ edges and quarter circles of radius r around the obstacles' convex corners. A sh
 in it runs along common tangents of those circles and along their arcs (the tangent graph).
 This module builds that graph and searches it, so the length is exact up to the arc check's
 sampling (one degree): the reference a robot with a body can actually drive, where the
-point-robot ``visibility`` path is one it cannot.
+point-robot ``visibility`` path is one it cannot. Like ``visibility`` it is a reference, not a
+fast planner: it tests the tangents of every pair of corners, O(C^2) for C convex corners
+(about 1 s on Moving AI's random-64-64-20, 0.03 s on a 32x32 room map).
 
 Coordinates inside are grid units (u along the columns, w along the rows from the top, cell
 (row, col) covering u in [col, col + 1], w in [row, row + 1]); :func:`disc_shortest_path`
@@ -149,13 +151,13 @@ def _circle_centres(cells: np.ndarray) -> np.ndarray:
 
 @njit(cache=True)
 def _tangents(
-    cells: np.ndarray, ends: np.ndarray, centres: np.ndarray, r: float, reach: float
+    cells: np.ndarray, ends: np.ndarray, centres: np.ndarray, r: float
 ) -> tuple[np.ndarray, np.ndarray]:
     """Every free tangent segment between the two end points and the circles.
 
     Returns (entities, points): rows (entity_a, entity_b) with -1 for the start, -2 for the
     goal, else a circle index; and rows (ax, ay, bx, by), the segment from a to b (the caller
-    adds the way back). Pairs of circles further apart than ``reach`` are skipped.
+    adds the way back).
     """
     n = centres.shape[0]
     cap = 4096
@@ -187,7 +189,7 @@ def _tangents(
                 bx, by = centres[j, 0], centres[j, 1]
                 dx, dy = bx - ax, by - ay
                 d = math.hypot(dx, dy)
-                if d < 1e-12 or d > reach:
+                if d < 1e-12:
                     continue
                 nx, ny = -dy / d * r, dx / d * r
                 cand[0] = (ax + nx, ay + ny, bx + nx, by + ny)
@@ -241,8 +243,7 @@ def disc_shortest_path(
         if not _segment_clear(cells, e[0], e[1], e[0], e[1], r):
             return None, math.inf, f"a disc of radius {radius} m does not fit at the {name}"
     centres = _circle_centres(cells)
-    reach = float(np.hypot(*cells.shape)) + 1.0
-    ents, segs = _tangents(cells, ends, np.ascontiguousarray(centres), r, reach)
+    ents, segs = _tangents(cells, ends, np.ascontiguousarray(centres), r)
 
     # Nodes: 0 start, 1 goal, then (circle, orientation, angle) tangent points.
     node_of: dict[tuple[int, int, float], int] = {}
