@@ -38,6 +38,7 @@ from numba import njit
 from scipy.spatial import cKDTree
 
 from iacodwa_gym.maps import OccupancyGrid
+from planners.grid_search import check_bool, check_number
 
 __all__ = [
     "ClosedLoopResult",
@@ -66,6 +67,11 @@ __all__ = [
 _MAX_ROLLOUTS = 100_000  # a window larger than this is a configuration mistake
 _SAFETY_REFERENCES = ("body", "centre")
 _ADMISSIBILITY = ("whole", "braking")
+_POSITIVE = (
+    "v_max", "omega_max", "a_v", "a_w", "dec_v", "dec_w", "v_res", "omega_res", "dt",
+    "pass_radius",
+)  # fmt: skip
+_NON_NEGATIVE = ("v_min", "sigma", "tau", "gamma", "epsilon", "safety_distance", "robot_radius")
 
 
 # --------------------------------------------------------------------------- configuration
@@ -138,64 +144,33 @@ class DWAConfig:
             object.__setattr__(self, "dec_v", self.a_v)
         if self.dec_w is None:
             object.__setattr__(self, "dec_w", self.a_w)
+        me = "DWAConfig"
+        check_bool(me, "improved", self.improved)
+        object.__setattr__(self, "improved", bool(self.improved))
+        for name, valid in (
+            ("admissibility", _ADMISSIBILITY),
+            ("safety_reference", _SAFETY_REFERENCES),
+        ):
+            if getattr(self, name) not in valid:
+                raise ValueError(
+                    f"{me}: {name} must be one of {valid}, got {getattr(self, name)!r}"
+                )
         for f in dataclasses.fields(self):
-            if f.name == "improved":
-                if not isinstance(self.improved, (bool, np.bool_)):
-                    raise ValueError(f"DWAConfig.improved must be a bool, got {self.improved!r}")
-                object.__setattr__(self, "improved", bool(self.improved))
-                continue
-            if f.name == "admissibility":
-                if self.admissibility not in _ADMISSIBILITY:
-                    raise ValueError(
-                        f"DWAConfig.admissibility must be one of {_ADMISSIBILITY},"
-                        f" got {self.admissibility!r}"
-                    )
-                continue
-            if f.name == "safety_reference":
-                if self.safety_reference not in _SAFETY_REFERENCES:
-                    raise ValueError(
-                        f"DWAConfig.safety_reference must be one of {_SAFETY_REFERENCES},"
-                        f" got {self.safety_reference!r}"
-                    )
+            if f.name in ("improved", "admissibility", "safety_reference"):
                 continue
             value = getattr(self, f.name)
-            if isinstance(value, bool) or not isinstance(value, (int, float, np.floating)):
-                raise ValueError(f"DWAConfig.{f.name} must be a number, got {value!r}")
-            if not math.isfinite(value):
-                raise ValueError(f"DWAConfig.{f.name} must be finite, got {value!r}")
+            if f.name in _POSITIVE:
+                check_number(me, f.name, value, low=0.0, low_open=True)
+            elif f.name in _NON_NEGATIVE:
+                check_number(me, f.name, value, low=0.0)
+            else:
+                check_number(me, f.name, value)
             object.__setattr__(self, f.name, float(value))
-        positive = (
-            "v_max",
-            "omega_max",
-            "a_v",
-            "a_w",
-            "dec_v",
-            "dec_w",
-            "v_res",
-            "omega_res",
-            "dt",
-            "pass_radius",
-        )
-        for name in positive:
-            if getattr(self, name) <= 0:
-                raise ValueError(f"DWAConfig.{name} must be > 0, got {getattr(self, name)!r}")
-        non_negative = (
-            "v_min",
-            "sigma",
-            "tau",
-            "gamma",
-            "epsilon",
-            "safety_distance",
-            "robot_radius",
-        )
-        for name in non_negative:
-            if getattr(self, name) < 0:
-                raise ValueError(f"DWAConfig.{name} must be >= 0, got {getattr(self, name)!r}")
         if self.v_min >= self.v_max:
-            raise ValueError(f"DWAConfig.v_min ({self.v_min}) must be below v_max ({self.v_max})")
+            raise ValueError(f"{me}: v_min ({self.v_min}) must be below v_max ({self.v_max})")
         if self.predict_time < self.dt:
             raise ValueError(
-                f"DWAConfig.predict_time ({self.predict_time} s) must be >= dt ({self.dt} s)"
+                f"{me}: predict_time ({self.predict_time} s) must be >= dt ({self.dt} s)"
             )
         if self.sigma + self.tau + self.gamma + (self.epsilon if self.improved else 0.0) <= 0:
             raise ValueError("DWAConfig: at least one evaluation weight must be > 0")

@@ -74,7 +74,9 @@ def check_number(
     if bad:
         lo = "-inf" if low is None else f"{low:g}"
         hi = "inf" if high is None else f"{high:g}"
-        interval = f"{'(' if low_open else '['}{lo}, {hi}{')' if high_open else ']'}"
+        opens = "(" if low_open or low is None else "["
+        closes = ")" if high_open or high is None else "]"
+        interval = f"{opens}{lo}, {hi}{closes}"
         raise ValueError(f"{owner}: {name} must lie in {interval}, got {value!r}")
 
 
