@@ -399,3 +399,22 @@ def test_turning_on_the_spot_gives_up_when_the_heading_does_not_change():
     # (a re-plan, which tries once more) and, once re-plans are used up, it drives on.
     assert aligning[0] and not aligning[-1]
     assert policy.replans == policy.config.max_replans
+
+
+def test_sweep_script_builds_its_suite_and_rejects_bad_settings():
+    import importlib.util
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "scripts" / "sweep_fusion.py"
+    spec = importlib.util.spec_from_file_location("sweep_fusion", path)
+    sweep = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(sweep)
+    suite = sweep.cases({"corner_tolerance": 0.1})
+    assert len(suite) == 7 * 3 + 10 + 2 * 2 * 20
+    assert all(c[-1] == {"corner_tolerance": 0.1} for c in suite)
+    out = subprocess.run(
+        [sys.executable, str(path), "--set", "no_equals_sign"], capture_output=True, text=True
+    )
+    assert out.returncode == 2 and "KEY=VALUE" in out.stderr
