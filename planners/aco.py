@@ -448,42 +448,19 @@ def _update_pheromone(
     elite: bool,
     tau_min: float,
     tau_max: float,
-) -> None:
-    """One pheromone update on the directed moves ``tau[cell, move]``.
-
-    tau <- (1 - rho) tau + sum_k dtau_k [+ rho dtau+ - dtau-], then clipped to
-    [tau_min, tau_max]; dtau_k is Q/L_k (Eq. 4) or graded (Eq. 14); dtau+ = Q/L_b on the
-    iteration's best path and dtau- = Q/L_w on its worst (Eqs. 15-17).
-    """
-    none = np.zeros((1, 1), dtype=np.int64)
-    _update_core(
-        tau, paths, moves, counts, lengths, rho, Q, graded, R, elite, tau_min, tau_max,
-        none, none, 0, np.inf,
-    )  # fmt: skip
-
-
-@njit(cache=True)
-def _update_core(
-    tau: np.ndarray,
-    paths: np.ndarray,
-    moves: np.ndarray,
-    counts: np.ndarray,
-    lengths: np.ndarray,
-    rho: float,
-    Q: float,
-    graded: bool,
-    R: float,
-    elite: bool,
-    tau_min: float,
-    tau_max: float,
     gb_path: np.ndarray,
     gb_moves: np.ndarray,
     gb_count: int,
     gb_len: float,
 ) -> None:
-    """:func:`_update_pheromone`; if ``gb_count > 0`` the reward of Eq. (16) goes to the path
-    ``gb_path[0, :gb_count]`` (moves ``gb_moves``) of length ``gb_len`` instead of the
-    iteration's best."""
+    """One pheromone update on the directed moves ``tau[cell, move]``.
+
+    tau <- (1 - rho) tau + sum_k dtau_k [+ rho dtau+ - dtau-], then clipped to
+    [tau_min, tau_max]; dtau_k is Q/L_k (Eq. 4) or graded (Eq. 14); dtau+ = Q/L_b on the
+    iteration's best path and dtau- = Q/L_w on its worst (Eqs. 15-17). If ``gb_count > 0``
+    the reward of Eq. (16) goes to the path ``gb_path[0, :gb_count]`` (moves ``gb_moves``) of
+    length ``gb_len`` instead of the iteration's best (``elite_path="global"``).
+    """
     n_ants = lengths.shape[0]
     tau *= 1.0 - rho
     lb = np.inf
@@ -704,7 +681,7 @@ def _colony(
             gb_path[0, :best_cnt] = paths[a_best, :best_cnt]
             gb_moves[0, :best_cnt] = moves[a_best, :best_cnt]
             it_best = it + 1
-        _update_core(
+        _update_pheromone(
             tau, paths, moves, counts, lengths, rho, Q, graded, R, elite, tau_min, tau_max,
             gb_path, gb_moves, best_cnt if elite_global else 0, best_len,
         )  # fmt: skip

@@ -15,7 +15,6 @@ from iacodwa_gym.metrics import path_length
 from planners.aco import (
     TURN_CLASSES,
     ACOConfig,
-    _update_core,
     _update_pheromone,
     ant_levels,
     direction_factor,
@@ -126,6 +125,15 @@ def test_graded_deposits_eq14():
     assert graded_deposits([np.inf, np.inf], 0.95, 1.0).tolist() == [0.0, 0.0]
 
 
+def update(tau, paths, moves, counts, lengths, rho, Q, graded, R, elite, tau_min, tau_max):
+    """One update as the colony runs it with ``elite_path="iteration"`` (no global best)."""
+    none = np.zeros((1, 1), dtype=np.int64)
+    _update_pheromone(
+        tau, paths, moves, counts, lengths, rho, Q, graded, R, elite, tau_min, tau_max,
+        none, none, 0, np.inf,
+    )  # fmt: skip
+
+
 def _line_paths(n_cells: int, ants: list[list[int]]):
     """Paths along a row of cells, moving right (move 3) each step."""
     paths = np.zeros((len(ants), n_cells), dtype=np.int64)
@@ -141,7 +149,7 @@ def test_classic_update_eqs2_4():
     tau = np.ones((4, 8))
     paths, moves, counts = _line_paths(4, [[0, 1, 2], [0, 1]])
     lengths = np.array([2.0, 1.0])
-    _update_pheromone(tau, paths, moves, counts, lengths, 0.3, 1.0, False, 0.95, False, 1e-9, 1e9)
+    update(tau, paths, moves, counts, lengths, 0.3, 1.0, False, 0.95, False, 1e-9, 1e9)
     assert tau[0, 3] == pytest.approx(0.7 + 1 / 2 + 1 / 1)  # both ants used 0 -> 1
     assert tau[1, 3] == pytest.approx(0.7 + 1 / 2)
     assert tau[2, 3] == pytest.approx(0.7)
@@ -152,7 +160,7 @@ def test_reward_penalty_eqs15_17_and_bounds():
     tau = np.full((4, 8), 0.01)
     paths, moves, counts = _line_paths(4, [[0, 1], [0, 1, 2, 3]])
     lengths = np.array([1.0, 3.0])
-    _update_pheromone(tau, paths, moves, counts, lengths, 0.3, 1.0, True, 0.95, True, 1e-3, 0.5)
+    update(tau, paths, moves, counts, lengths, 0.3, 1.0, True, 0.95, True, 1e-3, 0.5)
     lb, lw, la = 1.0, 3.0, 2.0
     first = 1 / lb + 1 / la - 1 / lw
     # Best path: evaporation + its graded deposit + rho Q / L_b - (worst shares this move).
@@ -162,7 +170,7 @@ def test_reward_penalty_eqs15_17_and_bounds():
     assert 0.007 - 1 / lw < 0
     assert tau[2, 3] == pytest.approx(1e-3)  # clipped at tau_min
     tau2 = np.full((4, 8), 100.0)
-    _update_pheromone(tau2, paths, moves, counts, lengths, 0.3, 1.0, True, 0.95, True, 1e-3, 0.5)
+    update(tau2, paths, moves, counts, lengths, 0.3, 1.0, True, 0.95, True, 1e-3, 0.5)
     assert tau2.max() == pytest.approx(0.5)  # clipped at tau_max
 
 
@@ -329,7 +337,7 @@ def test_elite_path_global_rewards_the_best_so_far():
     gb_path = np.array([[0, 1, 2, 3]], dtype=np.int64)
     gb_moves = np.full((1, 4), 3, dtype=np.int64)
     # Best so far 2 m along 0 -> 1 -> 2 -> 3; the reward rho Q / L goes there.
-    _update_core(
+    _update_pheromone(
         tau, paths, moves, counts, lengths, 0.3, 1.0, False, 0.95, True, 1e-9, 1e9,
         gb_path, gb_moves, 4, 2.0,
     )  # fmt: skip
@@ -337,7 +345,7 @@ def test_elite_path_global_rewards_the_best_so_far():
     # worst path's penalty (the first ant on ties is both best and worst of the iteration).
     assert tau[2, 3] == pytest.approx(0.7 + 1 / 3 + 0.3 / 2)
     tau2 = np.full((4, 8), 1.0)
-    _update_pheromone(tau2, paths, moves, counts, lengths, 0.3, 1.0, False, 0.95, True, 1e-9, 1e9)
+    update(tau2, paths, moves, counts, lengths, 0.3, 1.0, False, 0.95, True, 1e-9, 1e9)
     assert tau2[2, 3] == pytest.approx(0.7 + 1 / 3)  # iteration-best reward went to ant 0
     assert tau2[0, 3] == pytest.approx(0.7 + 2 / 3 + 0.3 / 3 - 1 / 3)
 
