@@ -3,10 +3,12 @@
 On ``aco_classic_20x20`` and ``paper_50x50`` (their shipped start and goal), 20 seeded runs of
 each ant colony planner (seeds 0..19, 50 ants x 100 iterations), with and without corner
 cutting, against the exact any-angle shortest path (``visibility``), Theta* and A*; the
-comparisons of the article's Table 1 (IACO against the traditional ACO, on the best and on the
-mean of the runs); every path checked for collisions; the median planning time after a warm-up
-run. Then A* and Theta* on a sample of the Moving AI scenarios. ``--quick`` (or
-``run(quick=True)``) does 3 seeds, one corner-cutting setting and fewer scenario lines.
+comparisons of the article's Table 1 (IACO against the traditional ACO, best against best as
+the article computes them, and mean against mean); every path checked for collisions; the
+median planning time after a warm-up run. Then A* against the optimal lengths of every Moving AI
+scenario file in ``../shared/benchmarks/movingai`` (100 evenly spaced lines per file;
+``--movingai-lines 0`` checks every line) and Theta* against A*. ``--quick`` (or
+``run(quick=True)``) does 3 seeds, one corner-cutting setting and 5 lines per file.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ import json
 import math
 import sys
 import time
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -34,14 +37,8 @@ MAPS = ("aco_classic_20x20", "paper_50x50")
 COLONIES = ("aco", "iaco-exp1", "iaco-exp2", "iaco-exp3", "iaco", "iaco-taut")
 REFERENCES = ("visibility", "theta", "astar", "astar-key")
 SHARED = ROOT.parent / "shared" / "benchmarks" / "movingai"
-SCENARIOS = (
-    ("mapf/room-32-32-4.map", "mapf/room-32-32-4-random-1.scen"),
-    ("mapf/maze-32-32-2.map", "mapf/maze-32-32-2-random-1.scen"),
-    ("mapf/random-64-64-20.map", "mapf/random-64-64-20-random-1.scen"),
-    ("mapf/den312d.map", "mapf/den312d-random-1.scen"),
-    ("mapf/warehouse-10-20-10-2-1.map", "mapf/warehouse-10-20-10-2-1-random-1.scen"),
-    ("grid/arena2.map", "grid/arena2.map.scen"),
-)
+# The scenario lines each Moving AI map is checked on by default (``--movingai-lines``).
+MOVINGAI_LINES = 100
 
 
 def collision_free(grid: OccupancyGrid, path: np.ndarray, corner_cutting: bool) -> bool:
@@ -77,10 +74,12 @@ def turns_front(
     """Trade-off between turns and length among the paths that bend at obstacle corners (the
     taut paths an any-angle planner or IACO's key nodes return): for each number of turns k,
     the shortest such path with exactly k bends of 10 degrees or more (the count_turns
-    threshold), if it is shorter than every such path with fewer. Exact for these paths (a
-    label-setting search over (node, previous node, turns) on the visibility graph); a path
-    that bends in open space could have fewer turns, so for paths in general it is an upper
-    bound on the fewest turns, not a proof."""
+    threshold; count_turns also merges bends of one sign less than 0.3 m apart, which no two
+    corners or cell centres are on grids of 0.5 m cells or larger), if it is shorter than
+    every such path with fewer; the smallest key is the fewest turns of any such path. Exact
+    for these paths (a label-setting search over (node, previous node, turns) on the
+    visibility graph); a path that bends in open space could have fewer turns, so for paths
+    in general it is an upper bound on the fewest turns, not a proof."""
     nodes, ii, jj, ww = visibility_graph(grid, start, goal, corner_cutting)
     adj: dict[int, list[tuple[int, float]]] = {}
     for a, b, w in zip(ii.tolist(), jj.tolist(), ww.tolist()):
@@ -207,7 +206,10 @@ def targets_of(
 ) -> dict[str, Any]:
     """Every quality target of the issue, measured against its threshold, per IACO variant.
 
-    A turns-reduction target is marked ``feasible: False`` where it asks for fewer turns than
+    The reductions against ACO compare the best of the runs with the best, as the article's
+    Table 1 does (its 10.6 %, 62.5 % and 85.2 % are 1 - 28.6595/32.0416, 1 - 3/8 and 1 - 4/27,
+    all from the Best columns); the mean-vs-mean reductions stay in ``comparisons``, as
+    information. A turns target is marked ``feasible: False`` where it asks for fewer turns than
     any corner-bending path within 5 % of the exact length has (``fewest_turns``, see
     :func:`turns_front`): a path returned by key nodes cannot meet it and the length targets
     together."""
@@ -216,7 +218,6 @@ def targets_of(
     for planner in ("iaco", "iaco-taut"):
         c = colonies[planner]
         best = comparisons[f"{planner}_vs_aco"]["best"]
-        mean = comparisons[f"{planner}_vs_aco"]["mean"]
         targets[planner] = {
             "best_length_over_exact": _target(c["length_over_exact"]["best"], "<=", 0.02),
             "mean_length_over_exact": _target(c["length_over_exact"]["mean"], "<=", 0.05),
@@ -228,54 +229,84 @@ def targets_of(
             "length_reduction_vs_aco_best": _target(best["length_reduction"], ">=", 0.10),
             "turns_reduction_vs_aco_best": _target(best["turns_reduction"], ">=", 0.60),
             "iterations_reduction_vs_aco_best": _target(best["iterations_reduction"], ">=", 0.80),
-            "length_reduction_vs_aco_mean": _target(mean["length_reduction"], ">=", 0.10),
-            "turns_reduction_vs_aco_mean": _target(mean["turns_reduction"], ">=", 0.60),
-            "iterations_reduction_vs_aco_mean": _target(mean["iterations_reduction"], ">=", 0.80),
             "median_time_s": _target(c["time_s"]["median"], "<=", limit, " s"),
         }
-        for stat in ("best", "mean"):
-            need = (1 - 0.60) * colonies["aco"]["turns"][stat]
-            targets[planner][f"turns_reduction_vs_aco_{stat}"]["feasible"] = fewest_turns <= need
+        need = (1 - 0.60) * colonies["aco"]["turns"]["best"]
+        targets[planner]["turns_reduction_vs_aco_best"]["feasible"] = fewest_turns <= need
         targets[planner]["all_pass"] = all(v["pass"] for v in targets[planner].values())
     return targets
 
 
-def bench_movingai(lines_per_map: int) -> dict[str, Any]:
+def scenario_files() -> list[tuple[Path, Path]]:
+    """Every ``.scen`` file under ``../shared/benchmarks/movingai`` with the map it names."""
+    pairs = []
+    for scen in sorted(SHARED.rglob("*.scen")):
+        first = read_scen(scen)[0]
+        pairs.append((scen.parent / first.map_name, scen))
+    return pairs
+
+
+def check_scenarios(map_path: Path, scen_path: Path, lines: int) -> dict[str, Any]:
+    """A* against a scenario file's optimal lengths, and Theta* against A*, on ``lines`` evenly
+    spaced lines of the file (0: every line)."""
+    grid = load_map(map_path)
+    scen = read_scen(scen_path)
+    sample = scen if lines <= 0 else scen[:: max(1, len(scen) // lines)][:lines]
+    astar, theta = make_planner("astar"), make_planner("theta")
+    worst_err, not_found, theta_longer, t_a, t_t = 0.0, 0, 0, 0.0, 0.0
+    ratios = []
+    for sc in sample:
+        s, g = sc.start_goal_m(grid)
+        a = astar.plan(grid, s, g)
+        t = theta.plan(grid, s, g)
+        t_a += a.time_s
+        t_t += t.time_s
+        if not a.found:
+            not_found += 1
+            continue
+        worst_err = max(worst_err, abs(a.length - sc.optimal_length))
+        theta_longer += int(not t.found or t.length > a.length + 1e-9)
+        if sc.optimal_length > 0:
+            ratios.append(t.length / sc.optimal_length)
+    return {
+        "scenario_file": f"{scen_path.parent.name}/{scen_path.name}",
+        "map_shape": list(grid.shape),
+        "lines": len(sample),
+        "lines_in_file": len(scen),
+        "astar_not_found": not_found,
+        "astar_max_abs_error": worst_err,
+        "astar_exact": not_found == 0 and worst_err <= 1e-6,
+        "theta_longer_than_astar": theta_longer,
+        "theta_over_optimal_mean": float(np.mean(ratios)) if ratios else None,
+        "astar_mean_time_s": t_a / max(len(sample), 1),
+        "theta_mean_time_s": t_t / max(len(sample), 1),
+    }
+
+
+def bench_movingai(lines_per_map: int, workers: int = 1) -> dict[str, Any]:
+    """:func:`check_scenarios` on every scenario file of the shared Moving AI data."""
     if not SHARED.is_dir():
         return {"skipped": f"{SHARED} not present"}
-    astar, theta = make_planner("astar"), make_planner("theta")
-    out: dict[str, Any] = {}
-    for map_rel, scen_rel in SCENARIOS:
-        grid = load_map(SHARED / map_rel)
-        scen = read_scen(SHARED / scen_rel)
-        step = max(1, len(scen) // lines_per_map)
-        sample = scen[::step][:lines_per_map]
-        worst_err, theta_longer, t_a, t_t = 0.0, 0, 0.0, 0.0
-        ratios = []
-        for sc in sample:
-            s, g = sc.start_goal_m(grid)
-            a = astar.plan(grid, s, g)
-            t = theta.plan(grid, s, g)
-            t_a += a.time_s
-            t_t += t.time_s
-            worst_err = max(worst_err, abs(a.length - sc.optimal_length))
-            theta_longer += int(t.length > a.length + 1e-9)
-            if sc.optimal_length > 0:
-                ratios.append(t.length / sc.optimal_length)
-        out[Path(map_rel).stem] = {
-            "lines": len(sample),
-            "astar_max_abs_error": worst_err,
-            "astar_exact": worst_err <= 1e-6,
-            "theta_longer_than_astar": theta_longer,
-            "theta_over_optimal_mean": float(np.mean(ratios)) if ratios else None,
-            "astar_mean_time_s": t_a / max(len(sample), 1),
-            "theta_mean_time_s": t_t / max(len(sample), 1),
-        }
+    jobs = [(m, s, lines_per_map) for m, s in scenario_files()]
+    if workers > 1:
+        with ProcessPoolExecutor(workers) as pool:
+            results = list(pool.map(check_scenarios, *zip(*jobs, strict=True)))
+    else:
+        results = [check_scenarios(*job) for job in jobs]
+    out: dict[str, Any] = {
+        Path(r["scenario_file"]).name.removesuffix(".scen").removesuffix(".map"): r for r in results
+    }
+    out["all_exact"] = all(r["astar_exact"] for r in results)
+    out["theta_never_longer"] = all(r["theta_longer_than_astar"] == 0 for r in results)
+    out["lines_checked"] = sum(r["lines"] for r in results)
     return out
 
 
-def run(quick: bool = False) -> dict[str, Any]:
-    """All figures as a JSON-ready dict (``quick``: 3 seeds, no corner cutting, few lines)."""
+def run(
+    quick: bool = False, movingai_lines: int = MOVINGAI_LINES, workers: int = 1
+) -> dict[str, Any]:
+    """All figures as a JSON-ready dict (``quick``: 3 seeds, no corner cutting, 5 lines per
+    scenario file; ``movingai_lines`` 0: every line)."""
     seeds = 3 if quick else 20
     t0 = time.perf_counter()
     maps = []
@@ -294,7 +325,7 @@ def run(quick: bool = False) -> dict[str, Any]:
     return {
         "targets_summary": summary,
         "maps": maps,
-        "movingai": bench_movingai(5 if quick else 100),
+        "movingai": bench_movingai(5 if quick else movingai_lines, workers),
         "wall_time_s": time.perf_counter() - t0,
         "note": "lengths in metres; 'best'/'worst' are the min/max over seeded runs;"
         " reductions are (aco - iaco) / aco",
@@ -304,9 +335,28 @@ def run(quick: bool = False) -> dict[str, Any]:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="3 seeds, fewer cases")
+    parser.add_argument(
+        "--movingai-lines",
+        type=int,
+        default=MOVINGAI_LINES,
+        metavar="N",
+        help=f"scenario lines per Moving AI file (default {MOVINGAI_LINES}; 0: every line)",
+    )
+    parser.add_argument(
+        "--movingai-only", action="store_true", help="only the Moving AI check (no colonies)"
+    )
+    parser.add_argument(
+        "--workers", type=int, default=1, help="processes for the Moving AI check (default 1)"
+    )
     parser.add_argument("--out", type=Path, help="also write the JSON here")
     args = parser.parse_args(argv)
-    text = json.dumps(run(quick=args.quick), indent=1)
+    if args.movingai_lines < 0 or args.workers < 1:
+        parser.error("--movingai-lines must be >= 0 and --workers >= 1")
+    if args.movingai_only:
+        result = bench_movingai(args.movingai_lines, args.workers)
+    else:
+        result = run(args.quick, args.movingai_lines, args.workers)
+    text = json.dumps(result, indent=1)
     print(text)
     if args.out:
         args.out.write_text(text + "\n")
