@@ -178,6 +178,11 @@ BARN_START = (-2.25, 3.0, 1.57)  # x, y metres; heading radians (+y)
 BARN_GOAL = (-2.25, 13.0)
 BARN_GOAL_RADIUS = 1.0  # metres
 BARN_TIME_LIMIT = 100.0  # seconds
+# Extra BARN rows: a preset with FusionConfig overrides, under "preset, field" labels.
+BARN_VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {
+    f"{name}, switch_needs_sight": (name, {"switch_needs_sight": True})
+    for name in ("acodwa", "iacodwa")
+}
 BARN_CHALLENGE_SPEED = 2.0  # m/s, the speed the challenge's score uses for its robot
 BARN_CONTAINMENT_ROWS = 33  # grid columns before column 0 in the dataset's pgm
 BARN_AFTER_ROWS = 30  # free columns added after column 29 so the goal lies on the map
@@ -1532,11 +1537,14 @@ def barn_quality(cfg: ReproConfig) -> dict[str, Any]:
         policies = ("dwa", "idwa", "acodwa", "iacodwa", "astar-dwa", "theta-dwa")
         # The shipped learned baselines (planners/learned.py), where their models exist.
         policies += tuple(a for a in ("ppo", "sac") if (ROOT / "models" / a).is_dir())
+    rows_of = {name: (name, {}) for name in policies}
+    if not cfg.quick:
+        rows_of.update(BARN_VARIANTS)
     robot = get_preset("qbot2e")
     worlds = {i: barn_world(folder, i) for i in ids}
     dt = robot.dt
     specs = []
-    for name in policies:
+    for name, overrides in rows_of.values():
         for i in ids:
             env_kwargs = {
                 "map": worlds[i][0],
@@ -1546,13 +1554,14 @@ def barn_quality(cfg: ReproConfig) -> dict[str, Any]:
                 "goal_tolerance": BARN_GOAL_RADIUS,
                 "max_steps": int(round(BARN_TIME_LIMIT / dt)),
             }
-            specs.append(EpisodeSpec(name, cfg.seed, env_kwargs, record_trajectory=True))
+            specs.append(EpisodeSpec(name, cfg.seed, env_kwargs, overrides, True))
     episodes = evaluate(specs, workers=cfg.workers)
     k = 0
     per_world = []
-    for name in policies:
+    for name in rows_of:
         for i in ids:
             e = episodes[k]
+            e["policy"] = name  # the row's label
             k += 1
             ref_len = worlds[i][2]
             t_opt = ref_len / robot.v_max
@@ -1576,7 +1585,7 @@ def barn_quality(cfg: ReproConfig) -> dict[str, Any]:
             )
     rows = {}
     md_rows, csv_rows = [], []
-    for name in policies:
+    for name in rows_of:
         eps = [e for e in episodes if e["policy"] == name]
         ok = [e for e in eps if e["success"]]
         row = {
@@ -1629,6 +1638,12 @@ def barn_quality(cfg: ReproConfig) -> dict[str, Any]:
         " the map (obstacles from its distance field); `ppo`/`sac` are the shipped learned"
         f" models (models/), which see only their observation. Seed {cfg.seed}."
     )
+    if not cfg.quick:
+        caption += (
+            ' Rows "P, switch_needs_sight": preset P with `switch_needs_sight=True`'
+            " (FusionConfig: a key node is kept until the body fits along the line to the"
+            " next one)."
+        )
     tables = {
         "barn": _write_table(
             cfg,

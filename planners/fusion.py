@@ -77,6 +77,10 @@ class FusionConfig:
         route: "key_nodes" (the planner's key nodes), "corners" (every direction change of
             the planner's polyline, for planners without key nodes).
         switch_radius: metres: the next key node becomes the sub-goal within this distance.
+        switch_needs_sight: within ``switch_radius``, switch only if the body fits along the
+            straight line to the next key node (centre clearance >= the robot's radius) or the
+            robot is within its radius of the current one; so a key node that leads around an
+            obstacle is not dropped early in clutter (BARN), at the cost of wider corners.
         stuck_time: seconds without progress before re-planning.
         progress_epsilon: metres of route that count as progress.
         stuck_steps: consecutive steps without an admissible velocity before re-planning.
@@ -115,6 +119,7 @@ class FusionConfig:
     dwa_params: dict[str, Any] = dataclasses.field(default_factory=dict)
     route: str = "key_nodes"
     switch_radius: float = 0.5
+    switch_needs_sight: bool = False
     stuck_time: float = 8.0
     progress_epsilon: float = 0.1
     stuck_steps: int = 10
@@ -148,7 +153,7 @@ class FusionConfig:
         for name, valid in choices:
             if getattr(self, name) not in valid:
                 raise ValueError(f"{me}.{name} must be one of {valid}, got {getattr(self, name)!r}")
-        for name in ("improved_dwa", "turn_eval"):
+        for name in ("improved_dwa", "turn_eval", "switch_needs_sight"):
             check_bool(me, name, getattr(self, name))
         for name in (
             "switch_radius",
@@ -485,22 +490,28 @@ class FusionPolicy(Policy):
     def _advance(self, pose: np.ndarray, targets: np.ndarray) -> None:
         cfg = self.config
         while self.index < len(targets) - 1:
-            d = float(np.hypot(*(pose[:2] - targets[self.index])))
-            if d <= cfg.switch_radius:
+            cur, nxt = targets[self.index], targets[self.index + 1]
+            d = float(np.hypot(*(pose[:2] - cur)))
+            if d <= cfg.switch_radius and (
+                not cfg.switch_needs_sight
+                or d <= self.robot.radius
+                or self._body_clear(pose[:2], nxt, self.robot.radius)
+            ):
                 self.index += 1
                 continue
             if cfg.advance == "sight" and d <= cfg.sight_radius:
-                cur, nxt = targets[self.index], targets[self.index + 1]
                 passed = float((pose[:2] - cur) @ (nxt - cur)) > 0.0
                 if passed and d <= 2.0 * cfg.switch_radius:
                     self.index += 1  # beyond the key node along the next leg: it is passed
                     continue
-                if self.grid.line_of_sight(pose[:2], nxt):
-                    c, _ = segment_clearance(self.grid, pose[:2], nxt)
-                    if c >= self.robot.radius + cfg.sight_clearance:
-                        self.index += 1
-                        continue
+                if self._body_clear(pose[:2], nxt, self.robot.radius + cfg.sight_clearance):
+                    self.index += 1
+                    continue
             break
+
+    def _body_clear(self, a: np.ndarray, b: np.ndarray, clearance: float) -> bool:
+        """Whether the straight line a-b is in sight and keeps its centre ``clearance`` off."""
+        return self.grid.line_of_sight(a, b) and segment_clearance(self.grid, a, b)[0] >= clearance
 
     def _eval_time(self, goal: np.ndarray, pose: np.ndarray) -> float | None:
         """When the DWA reads its terms this step (see ``FusionConfig.horizon``); None: end."""

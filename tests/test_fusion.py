@@ -80,6 +80,38 @@ def test_sub_goal_switches_within_the_switch_radius():
     assert policy.index == 1  # 1.27 m away: no further switch
 
 
+def test_switch_needs_sight_keeps_a_key_node_whose_next_one_is_behind_the_wall():
+    grid = open_room(12, wall=(slice(0, 9), 6))  # the wall ends at y = 3, x 6-7
+    info = planner_info(grid, (1.5, 10.5), (10.5, 10.5))
+    policies = {}
+    for needs_sight in (False, True):
+        policies[needs_sight] = make_policy(
+            "astar-dwa",
+            seed=0,
+            route_clearance=0.0,
+            advance="radius",
+            switch_needs_sight=needs_sight,
+        )
+        policies[needs_sight].reset(None, info)
+    first, second = policies[True].route[1], policies[True].route[2]
+    assert np.allclose(first, (5.5, 2.5)) and np.allclose(second, (8.5, 3.5))
+
+    def index_at(policy, xy):
+        policy.index = 0
+        policy.observe({"pose": (*xy, 0.0), "velocity": (0.3, 0.0)})
+        policy.act(None)
+        return policy.index
+
+    hidden = (5.5, 2.95)  # 0.45 m from the key node; the line to the next one cuts the wall
+    assert not grid.line_of_sight(hidden, second)
+    assert index_at(policies[False], hidden) == 1
+    assert index_at(policies[True], hidden) == 0
+    assert index_at(policies[True], (5.55, 2.05)) == 1  # 0.45 m, and the body fits the line
+    assert index_at(policies[True], (5.5, 2.62)) == 1  # within the robot's radius of it
+    with pytest.raises(ValueError, match="switch_needs_sight"):
+        FusionConfig(switch_needs_sight="yes")
+
+
 def test_replans_from_the_current_pose_when_stuck():
     grid = open_room(12, wall=(slice(0, 9), 6))
     policy = make_policy("iacodwa", seed=1, stuck_time=1.0)
