@@ -469,6 +469,32 @@ def visibility_graph(
     return nodes, ii, jj, ww
 
 
+def fewest_bends(grid: OccupancyGrid, start: Any, goal: Any, corner_cutting: bool = False) -> int:
+    """The fewest bends (segments - 1) of any collision-free polyline from ``start`` to
+    ``goal`` (metres) that bends only at the centre or the four quarter points of a free cell
+    or at an obstacle's convex corner, at any length: a breadth-first search over the
+    straight segments between those points (exact line of sight). The article's key nodes
+    lie on cell centres and taut paths bend at corners, so no IACO path bends fewer times.
+    A bend under 10 degrees is no turn for ``count_turns``, so this bounds turns only
+    approximately. -1: no such polyline reaches the goal."""
+    rows, cols = np.nonzero(~grid.cells)
+    offsets = ((0.5, 0.5), (0.25, 0.25), (0.25, 0.75), (0.75, 0.25), (0.75, 0.75))
+    lattice = [np.stack([cols + du, rows + dw], axis=1) for du, dw in offsets]
+    ends = grid.grid_coords(np.array([start, goal], dtype=float))
+    nodes = np.ascontiguousarray(
+        np.concatenate([ends, *lattice, corner_vertices(grid.cells, corner_cutting)]), dtype=float
+    )
+    ii, jj, _ = _visibility_edges(grid.cells, nodes, corner_cutting)
+    n = len(nodes)
+    hops = dijkstra(
+        csr_matrix((np.ones(len(ii)), (ii, jj)), shape=(n, n)),
+        directed=False,
+        indices=0,
+        unweighted=True,
+    )[1]
+    return int(hops) - 1 if np.isfinite(hops) else -1
+
+
 class VisibilityGraph:
     """Exact any-angle shortest path: Dijkstra on the visibility graph of the start, the goal
     and the obstacles' convex corners (:func:`corner_vertices`), joined by exact line of sight.

@@ -24,14 +24,13 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from numba import njit
 
 ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from iacodwa_gym.maps import OccupancyGrid, load_map, segment_free_uw  # noqa: E402
-from planners.grid_search import corner_vertices, read_scen, visibility_graph  # noqa: E402
+from iacodwa_gym.maps import OccupancyGrid, load_map  # noqa: E402
+from planners.grid_search import fewest_bends, read_scen, visibility_graph  # noqa: E402
 from planners.registry import make_planner  # noqa: E402
 
 MAPS = ("aco_classic_20x20", "paper_50x50")
@@ -109,40 +108,6 @@ def turns_front(
             if kk <= max_turns and (kk, w, v) not in seen:
                 heapq.heappush(heap, (d + length, kk, w, v))
     return dict(sorted(front.items()))
-
-
-@njit  # not cached: the tests load this script without a module name
-def _sight_matrix(cells: np.ndarray, uw: np.ndarray, corner_cutting: bool) -> np.ndarray:
-    n = uw.shape[0]
-    sight = np.zeros((n, n), dtype=np.bool_)
-    for i in range(n):
-        for j in range(i + 1, n):
-            if segment_free_uw(cells, uw[i, 0], uw[i, 1], uw[j, 0], uw[j, 1], corner_cutting):
-                sight[i, j] = sight[j, i] = True
-    return sight
-
-
-def fewest_bends(grid: OccupancyGrid, start: Any, goal: Any, corner_cutting: bool) -> int:
-    """The fewest bends (segments - 1) of any collision-free polyline from start to goal that
-    bends only at the centre and the four quarter points of a free cell or at obstacle
-    corners: a breadth-first search over straight segments between those points, at
-    any length. Cell centres hold the article's key nodes, corners those of taut paths, so
-    no IACO path can bend fewer times. A bend under 10 degrees is not a count_turns turn, so
-    this bounds turns only approximately. -1: the goal is out of sight of every point."""
-    rows, cols = np.nonzero(~grid.cells)
-    offsets = ((0.5, 0.5), (0.25, 0.25), (0.25, 0.75), (0.75, 0.25), (0.75, 0.75))
-    lattice = [np.stack([cols + du, rows + dw], axis=1) for du, dw in offsets]
-    ends = grid.grid_coords(np.array([start, goal], dtype=float))
-    uw = np.concatenate([ends, *lattice, corner_vertices(grid.cells, corner_cutting)])
-    sight = _sight_matrix(np.ascontiguousarray(grid.cells), uw.astype(float), corner_cutting)
-    level = np.full(len(uw), -1)
-    level[0] = 0
-    frontier, segments = np.array([0]), 0
-    while frontier.size and level[1] < 0:
-        segments += 1
-        frontier = np.flatnonzero(sight[frontier].any(axis=0) & (level < 0))
-        level[frontier] = segments
-    return int(level[1]) - 1 if level[1] >= 0 else -1
 
 
 def bench_map(name: str, seeds: int, corner_cutting: bool) -> dict[str, Any]:

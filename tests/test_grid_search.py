@@ -20,6 +20,7 @@ from planners.grid_search import (
     VisibilityConfig,
     VisibilityGraph,
     corner_vertices,
+    fewest_bends,
     neighbour_table,
     read_scen,
 )
@@ -379,14 +380,14 @@ def test_turns_front_trades_turns_for_length():
 def test_fewest_bends_counts_segments_at_any_length():
     bench = _bench_planners()
     s, g = (0.5, 3.0), (8.5, 3.0)
-    assert bench.fewest_bends(OccupancyGrid(np.zeros((6, 9), bool), 1.0), s, g, False) == 0
+    assert fewest_bends(OccupancyGrid(np.zeros((6, 9), bool), 1.0), s, g, False) == 0
     cells = np.zeros((6, 9), dtype=bool)
     cells[1:5, 4] = True  # a wall with gaps above and below
     # One bend above the wall's end, in open space; a path bending at corners needs two.
-    assert bench.fewest_bends(OccupancyGrid(cells, 1.0), s, g, False) == 1
+    assert fewest_bends(OccupancyGrid(cells, 1.0), s, g, False) == 1
     assert min(bench.turns_front(OccupancyGrid(cells, 1.0), s, g, False)) == 2
     cells[:, 4] = True  # closed
-    assert bench.fewest_bends(OccupancyGrid(cells, 1.0), s, g, False) == -1
+    assert fewest_bends(OccupancyGrid(cells, 1.0), s, g, False) == -1
 
 
 def test_scenario_check_reports_a_wrong_optimum_and_reads_every_line(tmp_path):
