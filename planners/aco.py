@@ -48,7 +48,7 @@ from planners.grid_search import (
     found_result,
     neighbour_table,
 )
-from planners.key_nodes import key_node_scan, taut_path
+from planners.key_nodes import blocked_sums, key_node_scan, taut_path
 from planners.key_nodes import key_nodes as shorten_key_nodes
 
 HEURISTICS = ("edge", "goal", "paper")
@@ -527,6 +527,7 @@ def _path_hash(paths: np.ndarray, a: int, n: int) -> int:
 @njit(cache=True)
 def _key_node_lengths(
     cells: np.ndarray,
+    sums: np.ndarray,
     paths: np.ndarray,
     counts: np.ndarray,
     lengths: np.ndarray,
@@ -563,7 +564,7 @@ def _key_node_lengths(
             uw[m] = ends_uw[1]
             m += 1
         uw = uw[:m]
-        keep = key_node_scan(cells, uw, corner_cutting)
+        keep = key_node_scan(cells, sums, uw, corner_cutting)
         total = 0.0
         for i in range(1, keep.shape[0]):
             p, q = uw[keep[i - 1]], uw[keep[i]]
@@ -601,6 +602,7 @@ def _colony(
     iter_paths: np.ndarray,
     iter_counts: np.ndarray,
     fit_cells: np.ndarray,
+    fit_sums: np.ndarray,
     ends_uw: np.ndarray,
     resolution: float,
     corner_cutting: bool,
@@ -668,7 +670,15 @@ def _colony(
         )
         if fit_cells.shape[0] > 0:
             _key_node_lengths(
-                fit_cells, paths, counts, lengths, ends_uw, resolution, corner_cutting, kn_cache
+                fit_cells,
+                fit_sums,
+                paths,
+                counts,
+                lengths,
+                ends_uw,
+                resolution,
+                corner_cutting,
+                kn_cache,
             )
         a_best = 0
         for a in range(1, n_ants):
@@ -859,6 +869,7 @@ class AntColonyPlanner:
         iter_counts = np.zeros(c.iterations if keep else 0, dtype=np.int64)
         by_key_nodes = c.fitness == "key_nodes"
         fit_cells = np.ascontiguousarray(grid.cells if by_key_nodes else np.zeros((0, 0), bool))
+        fit_sums = blocked_sums(fit_cells)
         ends_uw = np.ascontiguousarray(grid.grid_coords(np.array([start_xy, goal_xy])), dtype=float)
         best_cnt, it_best = _colony(
             nbr,
@@ -888,6 +899,7 @@ class AntColonyPlanner:
             iter_paths,
             iter_counts,
             fit_cells,
+            fit_sums,
             ends_uw,
             float(grid.resolution),
             c.corner_cutting,

@@ -20,10 +20,36 @@ from iacodwa_gym.maps import OccupancyGrid, segment_free_uw
 from planners.grid_search import corner_vertices
 
 
+def blocked_sums(cells: np.ndarray) -> np.ndarray:
+    """Summed-area table of the blocked cells: ``sums[r, c]`` = blocked cells above-left of
+    (r, c), shape (H + 1, W + 1); :func:`key_node_scan` uses it to skip obstacle-free boxes."""
+    sums = np.zeros((cells.shape[0] + 1, cells.shape[1] + 1), dtype=np.int64)
+    sums[1:, 1:] = np.cumsum(np.cumsum(cells, axis=0), axis=1)
+    return sums
+
+
 @njit(cache=True)
-def key_node_scan(cells: np.ndarray, uw: np.ndarray, corner_cutting: bool) -> np.ndarray:
+def _box_clear(sums: np.ndarray, u0: float, w0: float, u1: float, w1: float) -> bool:
+    """Whether both points lie strictly inside cells and no cell of their bounding box of
+    cells is blocked: then the segment between them is free (it stays inside the box)."""
+    eps = 1e-9
+    for x in (u0, w0, u1, w1):
+        if abs(x - round(x)) < eps:
+            return False  # on a grid line: the box test does not cover it
+    c0, c1 = int(math.floor(min(u0, u1))), int(math.floor(max(u0, u1)))
+    r0, r1 = int(math.floor(min(w0, w1))), int(math.floor(max(w0, w1)))
+    if r0 < 0 or c0 < 0 or r1 >= sums.shape[0] - 1 or c1 >= sums.shape[1] - 1:
+        return False
+    return sums[r1 + 1, c1 + 1] - sums[r0, c1 + 1] - sums[r1 + 1, c0] + sums[r0, c0] == 0
+
+
+@njit(cache=True)
+def key_node_scan(
+    cells: np.ndarray, sums: np.ndarray, uw: np.ndarray, corner_cutting: bool
+) -> np.ndarray:
     """Indices of the key nodes of the polyline ``uw`` (grid coordinates), compiled: the
-    scan of Section 3.2.4 (see the module docstring)."""
+    scan of Section 3.2.4 (see the module docstring). ``sums``: :func:`blocked_sums` of
+    ``cells``; a segment whose box of cells holds no obstacle needs no exact test."""
     n = uw.shape[0]
     keep = np.empty(n, dtype=np.int64)
     keep[0] = 0
@@ -31,7 +57,10 @@ def key_node_scan(cells: np.ndarray, uw: np.ndarray, corner_cutting: bool) -> np
     s = 0
     i = 2
     while i < n:
-        if segment_free_uw(cells, uw[s, 0], uw[s, 1], uw[i, 0], uw[i, 1], corner_cutting):
+        u0, w0, u1, w1 = uw[s, 0], uw[s, 1], uw[i, 0], uw[i, 1]
+        if _box_clear(sums, u0, w0, u1, w1) or segment_free_uw(
+            cells, u0, w0, u1, w1, corner_cutting
+        ):
             i += 1
             continue
         # Paper, Step 3: P_{i-1} is the key node. The new start is P_{i-1}, not P_i as
@@ -105,7 +134,7 @@ def key_node_indices(grid: OccupancyGrid, path: Any, corner_cutting: bool = Fals
     if len(p) == 0:
         return np.zeros(0, dtype=np.int64)
     uw = np.ascontiguousarray(grid.grid_coords(p))
-    return key_node_scan(grid.cells, uw, bool(corner_cutting))
+    return key_node_scan(grid.cells, blocked_sums(grid.cells), uw, bool(corner_cutting))
 
 
 def key_nodes(

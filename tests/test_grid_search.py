@@ -8,10 +8,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from iacodwa_gym.maps import NEIGHBOUR_COSTS, OccupancyGrid, load_map
+from iacodwa_gym.maps import NEIGHBOUR_COSTS, OccupancyGrid, load_map, segment_free_uw
 from planners.base import PlanStatus
 from planners.grid_search import (
     AStar,
@@ -24,7 +26,14 @@ from planners.grid_search import (
     neighbour_table,
     read_scen,
 )
-from planners.key_nodes import key_node_indices, key_nodes, taut_path
+from planners.key_nodes import (
+    _box_clear,
+    blocked_sums,
+    key_node_indices,
+    key_node_scan,
+    key_nodes,
+    taut_path,
+)
 from planners.registry import make_planner, planner_names, planner_params
 
 SHARED = Path(__file__).resolve().parents[1].parent / "shared"
@@ -411,3 +420,36 @@ def test_scenario_check_reports_a_wrong_optimum_and_reads_every_line(tmp_path):
     r = bench.check_scenarios(tmp_path / "w.map", tmp_path / "bad.scen", 0)
     assert not r["astar_exact"] and r["astar_max_abs_error"] > 0.1
     assert bench.check_scenarios(tmp_path / "w.map", tmp_path / "good.scen", 1)["lines"] == 1
+
+
+def _scan_reference(cells, uw, corner_cutting):
+    """Section 3.2.4's scan with the exact test only (no box shortcut)."""
+    keep, s, i = [0], 0, 2
+    while i < len(uw):
+        if segment_free_uw(cells, *uw[s], *uw[i], corner_cutting):
+            i += 1
+            continue
+        s = i - 1
+        keep.append(s)
+        i = s + 2
+    return keep + [len(uw) - 1] if len(uw) > 1 else keep
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    st.integers(0, 2**32 - 1),
+    st.floats(0.0, 0.5),
+    st.booleans(),
+    st.lists(st.tuples(st.floats(0.0, 8.0), st.floats(0.0, 6.0)), min_size=2, max_size=12),
+)
+def test_key_node_scan_box_shortcut_changes_nothing(seed, density, cc, points):
+    cells = np.random.default_rng(seed).random((6, 8)) < density
+    sums = blocked_sums(cells)
+    uw = np.array(points, dtype=float)
+    centres = np.floor(np.minimum(uw, [7.99, 5.99])) + 0.5  # the ants' cell-centre paths
+    for pts in (uw, centres, np.vstack([centres, [[3.0, 2.0], [8.0, 6.0]]])):
+        pts = np.ascontiguousarray(pts)
+        assert list(key_node_scan(cells, sums, pts, cc)) == _scan_reference(cells, pts, cc)
+        for a, b in zip(pts[:-1], pts[1:]):  # the shortcut never calls a blocked segment free
+            if _box_clear(sums, *a, *b):
+                assert segment_free_uw(cells, *a, *b, cc)
