@@ -26,6 +26,7 @@ from iacodwa_gym.maps import MapError, OccupancyGrid, bilinear_at
 from iacodwa_gym.metrics import trajectory_metrics
 from iacodwa_gym.robot import DiffDriveBody, RobotPreset, get_preset
 from iacodwa_gym.sensors import SensorConfig, cast_rays, endpoints_into, get_sensor
+from iacodwa_gym.validation import check_number
 
 ENV_ID = "IndoorAGV-v0"
 ROBOT_COLLISION_TYPE = 1
@@ -68,16 +69,17 @@ class RewardWeights:
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            value = getattr(self, f.name)
-            if isinstance(value, bool) or not isinstance(value, (int, float, np.floating)):
-                raise ConfigError(f"reward_weights.{f.name} must be a number, got {value!r}")
-            if not math.isfinite(value) or value < 0:
-                raise ConfigError(f"reward_weights.{f.name} must be finite and >= 0, got {value!r}")
-            object.__setattr__(self, f.name, float(value))
-        if self.safety_distance <= 0:
-            raise ConfigError(
-                f"reward_weights.safety_distance must be > 0 m, got {self.safety_distance}"
+            positive = f.name == "safety_distance"
+            value = check_number(
+                "reward_weights",
+                f.name,
+                getattr(self, f.name),
+                low=0.0,
+                low_open=positive,
+                unit="m" if positive else "",
+                error=ConfigError,
             )
+            object.__setattr__(self, f.name, value)
 
     @classmethod
     def from_spec(cls, spec: RewardWeights | Mapping[str, Any] | None) -> RewardWeights:
@@ -179,13 +181,9 @@ class EnvConfig:
             raise ConfigError(f"{ENV_ID}: {name} {msg}, got {getattr(self, name)!r}")
 
         def number(name: str, lo: float, hi: float, lo_open: bool = False) -> float:
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float, np.number)):
-                fail(name, "must be a number")
-            value = float(value)
-            ok = math.isfinite(value) and (value > lo if lo_open else value >= lo) and value <= hi
-            if not ok:
-                fail(name, f"must lie in {'(' if lo_open else '['}{lo:g}, {hi:g}]")
+            value = check_number(
+                ENV_ID, name, getattr(self, name), lo, hi, lo_open, error=ConfigError
+            )
             object.__setattr__(self, name, value)
             return value
 

@@ -18,6 +18,8 @@ from typing import Any
 import numpy as np
 import pymunk
 
+from iacodwa_gym.validation import check_number
+
 GRAVITY = 9.81  # m/s^2, for the traction limit of the drive joints
 
 _get_angle = pymunk.Body.angle.fget
@@ -88,24 +90,22 @@ class RobotPreset:
             "dt",
             "traction",
         )
+        me = f"robot {self.name!r}"
         for name in positive:
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float, np.floating)):
-                raise RobotConfigError(
-                    f"robot {self.name!r}: {name} must be a number, got {value!r}"
-                )
-            if not math.isfinite(value) or value <= 0:
-                raise RobotConfigError(f"robot {self.name!r}: {name} must be > 0, got {value!r}")
-            object.__setattr__(self, name, float(value))
-        v_min = self.v_min
-        if isinstance(v_min, bool) or not isinstance(v_min, (int, float, np.floating)):
-            raise RobotConfigError(f"robot {self.name!r}: v_min must be a number, got {v_min!r}")
-        if not math.isfinite(v_min) or not -self.v_max <= v_min < self.v_max:
-            raise RobotConfigError(
-                f"robot {self.name!r}: v_min must lie in [-v_max, v_max) = "
-                f"[{-self.v_max:g}, {self.v_max:g}), got {v_min!r}"
+            value = check_number(
+                me, name, getattr(self, name), low=0.0, low_open=True, error=RobotConfigError
             )
-        object.__setattr__(self, "v_min", float(v_min))
+            object.__setattr__(self, name, value)
+        v_min = check_number(
+            me,
+            "v_min",
+            self.v_min,
+            low=-self.v_max,
+            high=self.v_max,
+            high_open=True,
+            error=RobotConfigError,
+        )
+        object.__setattr__(self, "v_min", v_min)
 
     # ----------------------------------------------------------------- action mapping
     def action_to_command(self, action: Any) -> tuple[float, float]:

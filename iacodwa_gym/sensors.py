@@ -25,6 +25,7 @@ from numba import njit
 
 from iacodwa_gym.maps import OccupancyGrid
 from iacodwa_gym.maps import _blocked as _blocked_rc
+from iacodwa_gym.validation import check_number
 
 
 class SensorConfigError(ValueError):
@@ -57,44 +58,21 @@ class SensorConfig:
     source: str = ""
 
     def __post_init__(self) -> None:
-        n = self.n_beams
-        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 1 <= n <= 100_000:
-            raise SensorConfigError(
-                f"sensor {self.name!r}: n_beams must be an integer in [1, 100000], got {n!r}"
-            )
+        me, err = f"sensor {self.name!r}", SensorConfigError
+        n = check_number(me, "n_beams", self.n_beams, low=1, high=100_000, integer=True, error=err)
         object.__setattr__(self, "n_beams", int(n))
-        for name in ("max_range", "min_range", "fov", "noise_std", "dropout"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float, np.floating)):
-                raise SensorConfigError(
-                    f"sensor {self.name!r}: {name} must be a number, got {value!r}"
-                )
-            if not math.isfinite(value):
-                raise SensorConfigError(
-                    f"sensor {self.name!r}: {name} must be finite, got {value!r}"
-                )
-            object.__setattr__(self, name, float(value))
-        if self.max_range <= 0:
-            raise SensorConfigError(
-                f"sensor {self.name!r}: max_range must be > 0 m, got {self.max_range}"
+        limits = (
+            ("max_range", 0.0, None, True, False, "m"),
+            ("min_range", 0.0, self.max_range, False, True, "m"),
+            ("fov", 0.0, 2 * math.pi + 1e-12, True, False, "rad"),
+            ("noise_std", 0.0, None, False, False, "m"),
+            ("dropout", 0.0, 1.0, False, True, ""),
+        )
+        for name, low, high, low_open, high_open, unit in limits:
+            value = check_number(
+                me, name, getattr(self, name), low, high, low_open, high_open, unit=unit, error=err
             )
-        if not 0 <= self.min_range < self.max_range:
-            raise SensorConfigError(
-                f"sensor {self.name!r}: min_range must lie in [0, max_range={self.max_range:g}) m,"
-                f" got {self.min_range}"
-            )
-        if not 0 < self.fov <= 2 * math.pi + 1e-12:
-            raise SensorConfigError(
-                f"sensor {self.name!r}: fov must lie in (0, 2 pi] rad, got {self.fov}"
-            )
-        if self.noise_std < 0:
-            raise SensorConfigError(
-                f"sensor {self.name!r}: noise_std must be >= 0 m, got {self.noise_std}"
-            )
-        if not 0 <= self.dropout < 1:
-            raise SensorConfigError(
-                f"sensor {self.name!r}: dropout must lie in [0, 1), got {self.dropout}"
-            )
+            object.__setattr__(self, name, value)
 
     @property
     def full_circle(self) -> bool:

@@ -37,12 +37,11 @@ from numba.typed import Dict
 
 from iacodwa_gym.maps import NEIGHBOUR_COSTS, NEIGHBOUR_OFFSETS, OccupancyGrid
 from iacodwa_gym.metrics import count_turns, path_length
+from iacodwa_gym.validation import check_bool, check_number
 from planners.base import PlanResult, PlanStatus, validate_query
 from planners.grid_search import (
     cell_of,
     cells_to_polyline,
-    check_bool,
-    check_number,
     corner_vertices,
     failed_result,
     found_result,

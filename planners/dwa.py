@@ -38,7 +38,7 @@ from numba import njit
 from scipy.spatial import cKDTree
 
 from iacodwa_gym.maps import OccupancyGrid
-from planners.grid_search import check_bool, check_number
+from iacodwa_gym.validation import check_bool, check_number
 
 __all__ = [
     "ClosedLoopResult",

@@ -56,8 +56,8 @@ from typing import Any
 import numpy as np
 
 from iacodwa_gym.maps import OccupancyGrid
+from iacodwa_gym.validation import check_bool, check_number
 from planners.dwa import DWAConfig, DWAPlanner
-from planners.grid_search import check_bool, check_number
 from planners.policies import Policy
 
 _HORIZONS = ("fixed", "adaptive")

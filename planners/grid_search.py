@@ -36,6 +36,7 @@ from iacodwa_gym.maps import (
     segment_free_uw,
 )
 from iacodwa_gym.metrics import count_turns, path_length
+from iacodwa_gym.validation import check_bool, check_number
 from planners.base import PlanResult, PlanStatus, validate_query
 
 SQRT2 = math.sqrt(2.0)
@@ -43,43 +44,6 @@ _EPS = 1e-9
 
 
 # --------------------------------------------------------------------- config helpers
-def check_bool(owner: str, name: str, value: Any) -> None:
-    """Raise ``ValueError`` unless ``value`` is a bool (used by the planners' configs)."""
-    if not isinstance(value, (bool, np.bool_)):
-        raise ValueError(f"{owner}: {name} must be True or False, got {value!r}")
-
-
-def check_number(
-    owner: str,
-    name: str,
-    value: Any,
-    low: float | None = None,
-    high: float | None = None,
-    low_open: bool = False,
-    high_open: bool = False,
-    integer: bool = False,
-) -> None:
-    """Raise ``ValueError`` unless ``value`` is a finite number in the given range."""
-    kind = "an integer" if integer else "a number"
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ValueError(f"{owner}: {name} must be {kind}, got {value!r}")
-    if integer and int(value) != value:
-        raise ValueError(f"{owner}: {name} must be {kind}, got {value!r}")
-    v = float(value)
-    if not math.isfinite(v):
-        raise ValueError(f"{owner}: {name} must be finite, got {value!r}")
-    bad = (low is not None and (v < low or (low_open and v == low))) or (
-        high is not None and (v > high or (high_open and v == high))
-    )
-    if bad:
-        lo = "-inf" if low is None else f"{low:g}"
-        hi = "inf" if high is None else f"{high:g}"
-        opens = "(" if low_open or low is None else "["
-        closes = ")" if high_open or high is None else "]"
-        interval = f"{opens}{lo}, {hi}{closes}"
-        raise ValueError(f"{owner}: {name} must lie in {interval}, got {value!r}")
-
-
 def config_dict(config: Any) -> dict[str, Any]:
     """A planner config as a plain dict (JSON-ready)."""
     return {f.name: getattr(config, f.name) for f in fields(config)}

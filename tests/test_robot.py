@@ -125,7 +125,7 @@ def test_get_preset_and_validation():
         get_preset("turtlebot")
     with pytest.raises(RobotConfigError, match="unknown robot field.*radiu"):
         get_preset({"radiu": 0.2})
-    with pytest.raises(RobotConfigError, match="radius must be > 0"):
+    with pytest.raises(RobotConfigError, match=r"radius must lie in \(0, inf\), got -1"):
         get_preset({"radius": -1.0})
     with pytest.raises(RobotConfigError, match="v_min"):
         get_preset({"v_min": 2.0})
