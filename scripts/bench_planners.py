@@ -5,7 +5,8 @@ each ant colony planner (seeds 0..19, 50 ants x 100 iterations), with and withou
 cutting, against the exact any-angle shortest path (``visibility``), Theta* and A*; the
 comparisons of the article's Table 1 (IACO against the traditional ACO, best against best as
 the article computes them, and mean against mean); every path checked for collisions; the
-median planning time after a warm-up run. Then A* against the optimal lengths of every Moving AI
+median planning time after a warm-up run; how few turns a path can have at all
+(``turns_front``, ``fewest_bends``). Then A* against the optimal lengths of every Moving AI
 scenario file in ``../shared/benchmarks/movingai`` (100 evenly spaced lines per file;
 ``--movingai-lines 0`` checks every line) and Theta* against A*. ``--quick`` (or
 ``run(quick=True)``) does 3 seeds, one corner-cutting setting and 5 lines per file.

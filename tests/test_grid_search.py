@@ -420,6 +420,10 @@ def test_scenario_check_reports_a_wrong_optimum_and_reads_every_line(tmp_path):
     r = bench.check_scenarios(tmp_path / "w.map", tmp_path / "bad.scen", 0)
     assert not r["astar_exact"] and r["astar_max_abs_error"] > 0.1
     assert bench.check_scenarios(tmp_path / "w.map", tmp_path / "good.scen", 1)["lines"] == 1
+    for bad in (["--movingai-lines", "-1"], ["--workers", "0"]):
+        with pytest.raises(SystemExit) as exit_info:
+            bench.main(bad)
+        assert exit_info.value.code == 2
 
 
 def _scan_reference(cells, uw, corner_cutting):
