@@ -63,6 +63,8 @@ from planners.policies import Policy
 _HORIZONS = ("fixed", "adaptive")
 _ADVANCES = ("radius", "sight")
 _SAMPLE_STEP = 0.05  # metres between clearance samples along a route segment
+_BACK_OFF = 0.2  # metres: how far up the distance field a backing-off sub-goal lies
+_RIDGE_GRADIENT = 0.2  # below this gradient norm the distance field has no clear way up
 
 
 @dataclass(frozen=True)
@@ -103,8 +105,8 @@ class FusionConfig:
             DWA's ``safety_reference``).
         body_margin: metres added to the robot's radius in the DWA (its ``robot_radius``), for
             the mismatch between the rollouts of Eq. (18) and the simulated body. While the
-            robot is inside that margin, its sub-goal is a point 0.2 m up the distance field
-            (backing off), so that it does not freeze facing the obstacle.
+            robot is inside that margin, its sub-goal is a point 0.2 m along the distance
+            field's gradient (backing off), so that it does not freeze facing the obstacle.
         admissibility: the DWA's reading of Eq. (21), "whole" or "braking" (``DWAConfig``).
         turn_eval: with ``horizon="adaptive"``, also score earlier when a turn is needed.
         turn_rate_cap: rad/s, an upper bound on the DWA's turn rate (None: the robot's).
@@ -264,27 +266,6 @@ def _gradient(grid: OccupancyGrid, p: np.ndarray, h: float = 0.02) -> np.ndarray
     return np.stack([gx, gy], axis=-1) / (2.0 * h)
 
 
-def push_clear(
-    grid: OccupancyGrid, point: Any, clearance: float, step: float = 0.05, iters: int = 60
-) -> np.ndarray:
-    """Move a point up the distance field until its centre clearance reaches ``clearance``.
-
-    Stops early at a ridge of the field (gradient below 0.2, e.g. a corridor's centre line),
-    where no nearby point is clearer. Returns the moved point (a copy).
-    """
-    p = np.array(point, dtype=float).reshape(1, 2)
-    for _ in range(iters):
-        d = float(grid.distance_field(p)[0])
-        if d >= clearance:
-            break
-        g = _gradient(grid, p)[0]
-        n = float(np.hypot(*g))
-        if n < 0.2:
-            break
-        p = p + g / n * min(step, clearance - d + 1e-3)
-    return p[0]
-
-
 def segment_clearance(grid: OccupancyGrid, a: Any, b: Any) -> tuple[float, np.ndarray]:
     """Smallest centre clearance along the segment a-b (sampled every 5 cm) and where."""
     a = np.asarray(a, dtype=float)
@@ -341,7 +322,7 @@ def clear_route(
             break
         g = _gradient(grid, samples[bad])
         gn = np.hypot(g[:, 0], g[:, 1])
-        ok = gn > 0.2
+        ok = gn > _RIDGE_GRADIENT
         pull = np.zeros((bad.sum(), 2))
         pull[ok] = g[ok] / gn[ok, None] * short[bad][ok, None]
         wa = 1.0 - t[bad, 0]
@@ -610,11 +591,16 @@ class FusionPolicy(Policy):
         if self.config.obstacles == "scan":
             scan = np.asarray(self.info["scan_points"])[np.asarray(self.info["scan_hit"])]
         if self.config.body_margin > 0 and scan is None:
-            # Inside the margin: back off up the distance field before going on (every arc
-            # towards the sub-goal would get closer, so the DWA could only turn in place).
+            # Inside the margin: back off before going on (every arc towards the sub-goal
+            # would get closer, so the DWA could only turn in place). The sub-goal is a point
+            # _BACK_OFF metres along the distance field's gradient, a direction to turn to and
+            # drive along; the nearest clearer point can lie straight ahead along an arc that
+            # closes in, and the robot froze facing it (BARN). On a ridge, none: stay put.
             r = self.dwa.config.robot_radius
             if float(self.grid.distance_field(pose[None, :2])[0]) <= r + 0.005:
-                goal = push_clear(self.grid, pose[:2], r + 0.1, step=0.05, iters=4)
+                g = _gradient(self.grid, pose[None, :2])[0]
+                n = float(np.hypot(*g))
+                goal = pose[:2] + _BACK_OFF * g / n if n > _RIDGE_GRADIENT else pose[:2].copy()
                 next_goal = None
                 backing_off = True
         # Turning on the spot gains no clearance, so not while backing off.

@@ -112,6 +112,31 @@ def test_switch_needs_sight_keeps_a_key_node_whose_next_one_is_behind_the_wall()
         FusionConfig(switch_needs_sight="yes")
 
 
+def test_inside_the_margin_the_sub_goal_lies_up_the_distance_field():
+    grid = open_room(12, wall=(slice(0, 9), 6))  # x 6-7, y 3-12
+    policy = make_policy("iacodwa", seed=0)
+    policy.reset(None, planner_info(grid, (1.5, 10.5), (10.5, 10.5)))
+    goals = []
+    step = policy.dwa.step
+
+    def record(pose, velocity, goal, **kwargs):
+        goals.append(goal)
+        return step(pose, velocity, goal, **kwargs)
+
+    policy.dwa.step = record
+    r = policy.dwa.config.robot_radius  # body + margin
+    pose = (6.0 - r + 0.002, 7.0, 0.0)  # facing the wall, 2 mm inside the margin
+    policy.observe({"pose": pose, "velocity": (0.0, 0.0)})
+    policy.act(None)
+    away = goals[-1] - np.array(pose[:2])
+    assert np.hypot(*away) == pytest.approx(0.2, abs=1e-6)
+    assert away[0] < -0.19  # straight back from the wall, not towards the route
+    far = (3.0, 7.0, 0.0)  # clear of everything: the route's sub-goal
+    policy.observe({"pose": far, "velocity": (0.0, 0.0)})
+    policy.act(None)
+    assert any(np.allclose(goals[-1], k) for k in policy.route)
+
+
 def test_replans_from_the_current_pose_when_stuck():
     grid = open_room(12, wall=(slice(0, 9), 6))
     policy = make_policy("iacodwa", seed=1, stuck_time=1.0)
