@@ -28,13 +28,12 @@ def check_number(
     unit: str = "",
     error: type[Exception] = ValueError,
 ) -> float:
-    """Raise ``error`` unless ``value`` is a finite number (an integer if ``integer``) in the
-    range from ``low`` to ``high`` (None: unbounded; ``*_open``: the bound excluded); return
-    it as a float. ``unit`` is appended to the range in the message."""
+    """Raise ``error`` unless ``value`` is a finite number (of an integer type if
+    ``integer``) in the range from ``low`` to ``high`` (None: unbounded; ``*_open``: the bound
+    excluded); return it as a float. ``unit`` is appended to the range in the message."""
     kind = "an integer" if integer else "a number"
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise error(f"{owner}: {name} must be {kind}, got {value!r}")
-    if integer and int(value) != value:
+    types = (int, np.integer) if integer else (int, float, np.integer, np.floating)
+    if isinstance(value, bool) or not isinstance(value, types):
         raise error(f"{owner}: {name} must be {kind}, got {value!r}")
     v = float(value)
     if not math.isfinite(v):

@@ -23,6 +23,7 @@ def test_check_number_returns_floats_within_the_range():
         (True, {}, r"cfg: x must be a number, got True"),
         ("1", {}, "must be a number"),
         (1.5, {"integer": True}, "must be an integer, got 1.5"),
+        (50.0, {"integer": True}, "must be an integer, got 50.0"),  # a size numpy refuses
         (math.nan, {}, "must be finite"),
         (math.inf, {"low": 0.0}, "must be finite"),
         (0.0, {"low": 0.0, "low_open": True}, r"must lie in \(0, inf\), got 0.0"),
