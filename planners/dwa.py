@@ -112,9 +112,10 @@ class DWAConfig:
         admissibility: Va of Eq. (21). "whole": a rollout is admissible only if the body stays
             clear over the whole forecast period (then dist = v T). "braking": Fox, Burgard
             and Thrun's reading, dist = the free arc before the first contact, admissible when
-            ``v <= sqrt(2 dist dec_v)``: the robot can still stop on that arc, even if holding
-            the velocity for the whole period would hit something. A body that already
-            touches (clearance <= 0) may take arcs that get no closer.
+            the robot can still stop on that arc, even if holding the velocity for the whole
+            period would hit something: ``v <= sqrt(2 dist dec_v)`` in continuous time, and
+            ``v^2 / (2 dec_v) + v dt / 2 <= dist`` as applied (braking in steps of dt).
+            A body that already touches (clearance <= 0) may take arcs that get no closer.
     """
 
     improved: bool = False
@@ -460,7 +461,10 @@ def admissible(
     ok = np.where(touching, c[:, 1:] >= c[:, :1] - 1e-9, ok)
     steps_free = np.where(ok.all(axis=1), ok.shape[1], np.argmin(ok, axis=1))
     dist = np.abs(v) * config.dt * steps_free
-    return v <= np.sqrt(2.0 * dist * config.dec_v) + 1e-12
+    # Stopping in steps of dt: the robot covers v dt before braking starts and brakes by
+    # dec_v dt a step, v^2 / (2 dec_v) + v dt / 2 in all; v is the largest speed within dist.
+    h = 0.5 * config.dec_v * config.dt
+    return v <= -h + np.sqrt(h * h + 2.0 * dist * config.dec_v) + 1e-12
 
 
 # --------------------------------------------------------------------------- terms

@@ -627,6 +627,17 @@ def test_braking_admissibility_allows_a_far_contact_that_braking_avoids():
         DWAConfig(admissibility="maybe")
 
 
+def test_braking_admissibility_counts_the_step_before_braking_starts():
+    cfg = DWAConfig(a_v=0.3, admissibility="braking")  # dt 0.1 s
+    samples = np.array([[0.41, 0.0], [0.35, 0.0]])
+    # Free for 7 steps: 0.287 m at 0.41 m/s, 0.245 m at 0.35 m/s; contact at step 8.
+    clear = np.array([[0.5 - 0.041 * k for k in range(31)], [0.5 - 0.035 * k for k in range(31)]])
+    clear[:, 8:] = -0.01
+    # Continuous time would admit 0.41 m/s (0.41^2 / 0.6 = 0.280 m <= 0.287 m), but in steps of
+    # 0.1 s the robot needs 0.280 + 0.0205 = 0.301 m; 0.35 m/s needs 0.204 + 0.0175 m.
+    assert admissible(samples, clear, cfg).tolist() == [False, True]
+
+
 def test_eval_time_reads_the_terms_earlier_in_the_rollout():
     planner = DWAPlanner(DWAConfig.improved(v_max=1.0), open_grid())
     pose, vel, goal = (2.0, 2.0, 0.0), (0.5, 0.0), (3.0, 2.0)
