@@ -1554,7 +1554,7 @@ def barn_quality(cfg: ReproConfig) -> dict[str, Any]:
                 "goal_tolerance": BARN_GOAL_RADIUS,
                 "max_steps": int(round(BARN_TIME_LIMIT / dt)),
             }
-            specs.append(EpisodeSpec(name, cfg.seed, env_kwargs, overrides, True))
+            specs.append(EpisodeSpec(name, cfg.seed, env_kwargs, overrides, record_trajectory=True))
     episodes = evaluate(specs, workers=cfg.workers)
     k = 0
     per_world = []

@@ -527,8 +527,8 @@ class FusionPolicy(Policy):
             self._fresh = False
             at_rest = abs(speed) <= self.dwa.config.dec_v * self.dt + 1e-9
             if at_rest and psi > tol:
-                clear, _ = segment_clearance(self.grid, pose[:2], goal)
-                self._aligning = clear >= self.robot.radius + self.config.sight_clearance
+                need = self.robot.radius + self.config.sight_clearance
+                self._aligning = self._body_clear(pose[:2], goal, need)
         if self._aligning and (
             psi <= tol or self._time - self._last_progress_time >= self.config.stuck_time
         ):

@@ -421,13 +421,19 @@ def _visibility_edges(
 
 
 def visibility_graph(
-    grid: OccupancyGrid, start: Any, goal: Any, corner_cutting: bool = False
+    grid: OccupancyGrid,
+    start: Any,
+    goal: Any,
+    corner_cutting: bool = False,
+    extra: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The visibility graph of ``start`` (node 0), ``goal`` (node 1) and the obstacles'
-    convex corners: (nodes (u, w) in cells, edge ends i, j, edge lengths in cells)."""
+    """The visibility graph of ``start`` (node 0), ``goal`` (node 1), the points ``extra``
+    ((K, 2) grid coordinates (u, w), if any) and the obstacles' convex corners: (nodes (u, w)
+    in cells, edge ends i, j, edge lengths in cells)."""
     ends = grid.grid_coords(np.array([start, goal], dtype=float))
+    parts = [ends] + ([] if extra is None else [extra])
     nodes = np.ascontiguousarray(
-        np.concatenate([ends, corner_vertices(grid.cells, corner_cutting)])
+        np.concatenate(parts + [corner_vertices(grid.cells, corner_cutting)]), dtype=float
     )
     ii, jj, ww = _visibility_edges(grid.cells, nodes, corner_cutting)
     return nodes, ii, jj, ww
@@ -443,12 +449,8 @@ def fewest_bends(grid: OccupancyGrid, start: Any, goal: Any, corner_cutting: boo
     approximately. -1: no such polyline reaches the goal."""
     rows, cols = np.nonzero(~grid.cells)
     offsets = ((0.5, 0.5), (0.25, 0.25), (0.25, 0.75), (0.75, 0.25), (0.75, 0.75))
-    lattice = [np.stack([cols + du, rows + dw], axis=1) for du, dw in offsets]
-    ends = grid.grid_coords(np.array([start, goal], dtype=float))
-    nodes = np.ascontiguousarray(
-        np.concatenate([ends, *lattice, corner_vertices(grid.cells, corner_cutting)]), dtype=float
-    )
-    ii, jj, _ = _visibility_edges(grid.cells, nodes, corner_cutting)
+    lattice = np.concatenate([np.stack([cols + du, rows + dw], axis=1) for du, dw in offsets])
+    nodes, ii, jj, _ = visibility_graph(grid, start, goal, corner_cutting, extra=lattice)
     n = len(nodes)
     hops = dijkstra(
         csr_matrix((np.ones(len(ii)), (ii, jj)), shape=(n, n)),
