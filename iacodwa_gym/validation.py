@@ -3,10 +3,43 @@ planners' configs: a clear error naming the owner, the field, the allowed range 
 
 from __future__ import annotations
 
+import difflib
 import math
+from collections.abc import Iterable
 from typing import Any
 
 import numpy as np
+
+
+class ConfigError(ValueError):
+    """A configuration value or keyword that is not valid (the one config error of every layer:
+    the env, the planners and the harness raise it or a subclass of it)."""
+
+
+def reject_unknown(
+    owner: str,
+    given: Iterable[Any],
+    valid: Iterable[Any],
+    what: str = "key",
+    error: type[Exception] = ConfigError,
+) -> None:
+    """Raise ``error`` naming the first name of ``given`` that is not in ``valid``, with a
+    close match when there is one, and listing the valid names (in their given order).
+
+    Args:
+        owner: who is checking, e.g. ``"IndoorAGV-v0"`` or a file's path.
+        given: the names supplied (keys of a mapping, or a single-element list).
+        valid: the names accepted.
+        what: what a name is, for the message (``"key"``, ``"robot field"``, ``"policy"``).
+        error: the exception class to raise.
+    """
+    valid = [str(v) for v in valid]
+    for name in given:
+        if str(name) in valid:
+            continue
+        close = difflib.get_close_matches(str(name), valid, n=1)
+        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        raise error(f"{owner}: unknown {what} {name!r}{hint}; valid: {', '.join(valid)}")
 
 
 def check_bool(owner: str, name: str, value: Any, error: type[Exception] = ValueError) -> bool:

@@ -1,0 +1,1 @@
+"""The reproduction of the article, split by table."""
