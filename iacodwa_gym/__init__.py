@@ -10,9 +10,11 @@ register_envs()
 # The env pulls in pymunk; it is imported on first use of these names.
 _LAZY = {
     "IndoorAGVEnv": "iacodwa_gym.env",
-    "EnvConfig": "iacodwa_gym.env",
-    "RewardWeights": "iacodwa_gym.env",
-    "ConfigError": "iacodwa_gym.env",
+    "EnvConfig": "iacodwa_gym.config",
+    "RewardWeights": "iacodwa_gym.config",
+    "ConfigError": "iacodwa_gym.validation",
+    "RandomMapEnv": "iacodwa_gym.wrappers",
+    "RecordEpisode": "iacodwa_gym.wrappers",
     "RobotPreset": "iacodwa_gym.robot",
     "PRESETS": "iacodwa_gym.robot",
     "get_preset": "iacodwa_gym.robot",

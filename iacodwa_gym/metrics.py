@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 from numba import njit
 
-from iacodwa_gym.maps import OccupancyGrid
+from iacodwa_gym.maps.grid import OccupancyGrid
 
 RESAMPLE_DS = 0.05  # metres between resampled points
 TURN_THRESHOLD = math.radians(10.0)  # smallest total heading change that is a turn

@@ -1,4 +1,4 @@
-"""Robot presets (differential drive, circular base), their velocity limits, and the pymunk body.
+"""Robot presets (differential drive, circular base) and their velocity limits; no pymunk.
 
 A preset is a frozen dataclass with the geometry and the limits of one robot. It owns the
 mapping between the env's normalised action and a velocity command, and the acceleration
@@ -16,19 +16,11 @@ from dataclasses import dataclass, fields, replace
 from typing import Any
 
 import numpy as np
-import pymunk
 
-from iacodwa_gym.validation import check_number
-
-GRAVITY = 9.81  # m/s^2, for the traction limit of the drive joints
-
-_get_angle = pymunk.Body.angle.fget
-_set_angle = pymunk.Body.angle.fset
-_set_velocity = pymunk.Body.velocity.fset
-_set_angular_velocity = pymunk.Body.angular_velocity.fset
+from iacodwa_gym.validation import ConfigError, check_number, reject_unknown
 
 
-class RobotConfigError(ValueError):
+class RobotConfigError(ConfigError):
     """A robot preset or a robot override is invalid; the message names the field."""
 
 
@@ -118,9 +110,7 @@ class RobotPreset:
             ValueError: if the action is not two finite numbers.
         """
         a0, a1 = _two_finite(action, "action")
-        a0 = min(max(a0, -1.0), 1.0)
-        a1 = min(max(a1, -1.0), 1.0)
-        return self.v_min + 0.5 * (a0 + 1.0) * (self.v_max - self.v_min), a1 * self.omega_max
+        return action_to_command(self, a0, a1)
 
     def command_to_action(self, v: float, omega: float) -> np.ndarray:
         """Inverse of :meth:`action_to_command` (commands outside the limits are clipped).
@@ -173,6 +163,18 @@ def _two_finite(values: Any, what: str) -> tuple[float, float]:
     return a0, a1
 
 
+def action_to_command(robot: RobotPreset, a0: float, a1: float) -> tuple[float, float]:
+    """THE action mapping: a normalised action (a0, a1) to a command (v m/s, omega rad/s).
+
+    Each entry is clipped to [-1, 1]; ``v = v_min + (a0 + 1) / 2 * (v_max - v_min)``,
+    ``omega = a1 * omega_max``. The env's ``step`` calls it with finite floats.
+    """
+    a0 = -1.0 if a0 < -1.0 else (1.0 if a0 > 1.0 else a0)
+    a1 = -1.0 if a1 < -1.0 else (1.0 if a1 > 1.0 else a1)
+    v_cmd = robot.v_min + 0.5 * (a0 + 1.0) * (robot.v_max - robot.v_min)
+    return v_cmd, a1 * robot.omega_max
+
+
 def rate_limit(current: float, target: float, max_up: float, max_down: float, dt: float) -> float:
     """Move ``current`` towards ``target``: at most ``max_up * dt`` up, ``max_down * dt`` down."""
     if target > current:
@@ -191,9 +193,18 @@ def next_velocity(
     ``velocity_window(robot, v, omega, dt)``.
     """
     v_cmd, omega_cmd = robot.clip_command(v_cmd, omega_cmd)
+    return robot.clip_command(*accelerate(robot, v, omega, v_cmd, omega_cmd, dt))
+
+
+def accelerate(
+    robot: RobotPreset, v: float, omega: float, v_cmd: float, omega_cmd: float, dt: float
+) -> tuple[float, float]:
+    """Eq. (20) for one control period: (v, omega) moves towards (v_cmd, omega_cmd), ``v`` by
+    at most ``lin_acc * dt`` up and ``lin_dec * dt`` down, likewise ``omega`` (no clipping to
+    Eq. 19: the env's commands already lie in it; :func:`next_velocity` clips)."""
     v_new = rate_limit(float(v), v_cmd, robot.lin_acc, robot.lin_dec, dt)
     w_new = rate_limit(float(omega), omega_cmd, robot.ang_acc, robot.ang_dec, dt)
-    return robot.clip_command(v_new, w_new)
+    return v_new, w_new
 
 
 def velocity_window(
@@ -205,10 +216,47 @@ def velocity_window(
     When the current velocity lies outside V_m (it cannot in the env) the window is clamped
     to V_m and may collapse to one point.
     """
-    v_lo = min(max(v - robot.lin_dec * dt, robot.v_min), robot.v_max)
-    v_hi = max(min(v + robot.lin_acc * dt, robot.v_max), robot.v_min)
-    w_lo = min(max(omega - robot.ang_dec * dt, -robot.omega_max), robot.omega_max)
-    w_hi = max(min(omega + robot.ang_acc * dt, robot.omega_max), -robot.omega_max)
+    return window_limits(
+        v,
+        omega,
+        dt,
+        robot.v_min,
+        robot.v_max,
+        robot.omega_max,
+        robot.lin_acc,
+        robot.lin_dec,
+        robot.ang_acc,
+        robot.ang_dec,
+    )
+
+
+def window_limits(
+    v: float,
+    omega: float,
+    dt: float,
+    v_min: float,
+    v_max: float,
+    omega_max: float,
+    acc_v: float,
+    dec_v: float,
+    acc_w: float,
+    dec_w: float,
+) -> tuple[float, float, float, float]:
+    """THE Eq. (20) window intersected with Eq. (19)'s limits, from plain numbers:
+    ``(v_lo, v_hi, omega_lo, omega_hi)`` with ``v_c - dec_v dt <= v <= v_c + acc_v dt`` within
+    ``[v_min, v_max]`` and likewise for omega within ``[-omega_max, omega_max]``.
+
+    Both :func:`velocity_window` (a :class:`RobotPreset`'s limits) and the planners' DWA
+    (``planners.dwa.dynamic_window``, a ``DWAConfig``'s limits, which may differ from the
+    robot's, e.g. a capped turn rate) call it with their own parameters, so the formula exists
+    once. Where the current velocity lies outside V_m the window is clamped to V_m and may
+    collapse to one point. With non-negative rates and ``v_min <= v_max`` each low end is at
+    most its high end, so the final ``min`` changes nothing (it guards inconsistent limits).
+    """
+    v_lo = min(max(v - dec_v * dt, v_min), v_max)
+    v_hi = max(min(v + acc_v * dt, v_max), v_min)
+    w_lo = min(max(omega - dec_w * dt, -omega_max), omega_max)
+    w_hi = max(min(omega + acc_w * dt, omega_max), -omega_max)
     return (min(v_lo, v_hi), v_hi, min(w_lo, w_hi), w_hi)
 
 
@@ -275,20 +323,13 @@ def get_preset(spec: str | RobotPreset | Mapping[str, Any] | None = None) -> Rob
     if isinstance(spec, RobotPreset):
         return spec
     if isinstance(spec, str):
-        if spec not in PRESETS:
-            raise RobotConfigError(
-                f"unknown robot preset {spec!r}; valid presets: {', '.join(PRESETS)}"
-            )
+        reject_unknown("robot", [spec], PRESETS, what="preset", error=RobotConfigError)
         return PRESETS[spec]
     if isinstance(spec, Mapping):
         overrides = dict(spec)
         base = get_preset(overrides.pop("preset", "qbot2e"))
-        unknown = sorted(set(overrides) - set(PRESET_FIELDS))
-        if unknown:
-            raise RobotConfigError(
-                f"unknown robot field(s) {unknown}; valid fields: preset, "
-                f"{', '.join(PRESET_FIELDS)}"
-            )
+        valid = ("preset", *PRESET_FIELDS)
+        reject_unknown("robot", overrides, valid, what="field", error=RobotConfigError)
         if "name" not in overrides and overrides:
             overrides["name"] = f"{base.name}*"
         return replace(base, **overrides)
@@ -296,76 +337,3 @@ def get_preset(spec: str | RobotPreset | Mapping[str, Any] | None = None) -> Rob
         f"robot must be a preset name ({', '.join(PRESETS)}), a RobotPreset or a mapping, "
         f"got {type(spec).__name__}"
     )
-
-
-# --------------------------------------------------------------------- pymunk body
-class DiffDriveBody:
-    """The robot in a pymunk space: a dynamic disc dragged by a kinematic control body.
-
-    The pymunk "tank" pattern: a pivot joint (no position correction, ``max_bias = 0``) makes
-    the disc's velocity follow the control body's, and a gear joint its angular velocity,
-    each with a force limit (traction). Each physics sub-step sets the control body to the
-    commanded unicycle velocity along the disc's current heading, so the disc moves as
-    Eq. (18) integrated by sub-step, and contacts with walls are resolved by pymunk.
-
-    Args:
-        space: the pymunk space to add the bodies, shapes and joints to.
-        robot: the preset.
-        pose: initial (x, y, theta), metres and radians.
-        collision_type: pymunk collision type of the disc.
-        friction: contact friction of the disc against walls.
-    """
-
-    def __init__(
-        self,
-        space: pymunk.Space,
-        robot: RobotPreset,
-        pose: tuple[float, float, float],
-        collision_type: int = 1,
-        friction: float = 0.2,
-    ) -> None:
-        x, y, theta = (float(p) for p in pose)
-        self.robot = robot
-        moment = pymunk.moment_for_circle(robot.mass, 0.0, robot.radius)
-        self.body = pymunk.Body(robot.mass, moment)
-        self.body.position = (x, y)
-        self.body.angle = theta
-        self.shape = pymunk.Circle(self.body, robot.radius)
-        self.shape.friction = friction
-        self.shape.elasticity = 0.0
-        self.shape.collision_type = collision_type
-        self.control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
-        self.control.position = (x, y)
-        self.control.angle = theta
-        force = robot.traction * robot.mass * GRAVITY
-        self.pivot = pymunk.PivotJoint(self.control, self.body, (0.0, 0.0), (0.0, 0.0))
-        self.pivot.max_bias = 0.0
-        self.pivot.max_force = force
-        self.gear = pymunk.GearJoint(self.control, self.body, 0.0, 1.0)
-        self.gear.error_bias = 0.0
-        self.gear.max_bias = robot.omega_max
-        self.gear.max_force = force * robot.radius
-        space.add(self.body, self.shape, self.control, self.pivot, self.gear)
-
-    def drive(self, v: float, omega: float) -> None:
-        """Set the control body for the next sub-step: speed ``v`` along the heading, ``omega``."""
-        control = self.control
-        theta = _get_angle(self.body)
-        # The property setters, called directly (pymunk's attribute wrapper costs more
-        # than the physics step itself on this hot path).
-        _set_angle(control, theta)
-        _set_velocity(control, (v * math.cos(theta), v * math.sin(theta)))
-        _set_angular_velocity(control, omega)
-
-    @property
-    def pose(self) -> tuple[float, float, float]:
-        """(x, y, theta) of the disc, metres and radians (theta not wrapped)."""
-        p = self.body.position
-        return (p.x, p.y, self.body.angle)
-
-    @property
-    def measured_velocity(self) -> tuple[float, float]:
-        """(v, omega) of the disc: its velocity along its heading and its angular velocity."""
-        vel = self.body.velocity
-        theta = self.body.angle
-        return (vel.x * math.cos(theta) + vel.y * math.sin(theta), self.body.angular_velocity)

@@ -23,8 +23,8 @@ from typing import Any
 import numpy as np
 from numba import njit
 
-from iacodwa_gym.maps import OccupancyGrid
-from iacodwa_gym.maps import _blocked as _blocked_rc
+from iacodwa_gym.maps.grid import OccupancyGrid
+from iacodwa_gym.maps.grid import _blocked as _blocked_rc
 from iacodwa_gym.validation import check_number
 
 

@@ -21,7 +21,7 @@ _EXPORTS = {
     "GridSearchConfig": "planners.grid_search",
     "VisibilityConfig": "planners.grid_search",
     "ACOConfig": "planners.aco",
-    "AntColonyPlanner": "planners.aco",
+    "AntColonyPlanner": "planners.aco_colony",
     "key_nodes": "planners.key_nodes",
     "taut_path": "planners.key_nodes",
     "make_planner": "planners.registry",

@@ -21,34 +21,39 @@ so every query ends. All ants of an iteration walk in one numba call; random num
 splitmix64 stream per ant seeded from the planner's ``np.random.Generator``, so a run is
 deterministic under ``seed``.
 
+This module holds the configuration and one small compiled function per equation (the
+table below); :mod:`planners.aco_colony` holds the colony kernels that call them and the
+planner, :class:`~planners.aco_colony.AntColonyPlanner`.
+
+==========  ===============================================================================
+equation    function
+==========  ===============================================================================
+(1)         :func:`pheromone_weight`, :func:`heuristic_weight`, :func:`edge_heuristic_weight`,
+            :func:`transition_weight` (the weights), :func:`roulette` (the draw)
+(2)-(4)     :func:`evaporate` (Eq. 2), the sum over ants (Eq. 3, in the colony's update),
+            :func:`ant_deposit` (Eq. 4)
+(5)-(6)     :func:`distance_factor`, :func:`heuristic_base`, :func:`direction_factor`
+(7)         :func:`transition_choice`
+(8)         :func:`adaptive_q0` (:func:`q0_schedule` over the run)
+(9)         :func:`adaptive_weights` (:func:`weight_schedule` over the run)
+(10)-(11)   :func:`ant_fitness`, :func:`ant_level`
+(12)-(14)   :func:`evaporate`, the sum over ants, :func:`graded_deposit`
+(15)-(17)   :func:`evaporate`, :func:`best_reward`, :func:`worst_penalty`
+==========  ===============================================================================
+
 The documented choices for the article's ambiguities are in docs/PLANNERS.md.
 """
 
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
-from numba import njit, types
-from numba.typed import Dict
+from numba import njit
 
-from iacodwa_gym.maps import NEIGHBOUR_COSTS, NEIGHBOUR_OFFSETS, OccupancyGrid
-from iacodwa_gym.metrics import count_turns, path_length
-from iacodwa_gym.validation import check_bool, check_number
-from planners.base import PlanResult, PlanStatus, validate_query
-from planners.grid_search import (
-    cell_of,
-    cells_to_polyline,
-    corner_vertices,
-    failed_result,
-    found_result,
-    neighbour_table,
-)
-from planners.key_nodes import blocked_sums, key_node_scan, taut_path
-from planners.key_nodes import key_nodes as shorten_key_nodes
+from iacodwa_gym.maps import NEIGHBOUR_OFFSETS
+from iacodwa_gym.validation import ConfigError, check_bool, check_number, reject_unknown
 
 HEURISTICS = ("edge", "goal", "paper")
 TAU_UNITS = ("reference", "absolute")
@@ -146,25 +151,33 @@ class ACOConfig:
 
     def __post_init__(self) -> None:
         me = "ACOConfig"
-        check_number(me, "ants", self.ants, low=1, integer=True)
-        check_number(me, "iterations", self.iterations, low=1, integer=True)
-        check_number(me, "max_steps", self.max_steps, low=0, integer=True)
+        check_number(me, "ants", self.ants, low=1, integer=True, error=ConfigError)
+        check_number(me, "iterations", self.iterations, low=1, integer=True, error=ConfigError)
+        check_number(me, "max_steps", self.max_steps, low=0, integer=True, error=ConfigError)
         for name in ("alpha", "beta", "a", "b", "alpha_min", "alpha_max", "beta_min", "beta_max"):
-            check_number(me, name, getattr(self, name), low=0.0)
-        check_number(me, "rho", self.rho, low=0.0, high=1.0, low_open=True, high_open=True)
-        check_number(me, "R", self.R, low=0.0, high=1.0, low_open=True, high_open=True)
-        check_number(me, "q0", self.q0, low=0.0, high=1.0)
-        check_number(me, "turn_tolerance", self.turn_tolerance, low=0.0, high=1.0)
+            check_number(me, name, getattr(self, name), low=0.0, error=ConfigError)
+        check_number(
+            me, "rho", self.rho, low=0.0, high=1.0, low_open=True, high_open=True, error=ConfigError
+        )
+        check_number(
+            me, "R", self.R, low=0.0, high=1.0, low_open=True, high_open=True, error=ConfigError
+        )
+        check_number(me, "q0", self.q0, low=0.0, high=1.0, error=ConfigError)
+        check_number(
+            me, "turn_tolerance", self.turn_tolerance, low=0.0, high=1.0, error=ConfigError
+        )
         for name in ("Q", "tau0", "tau_min", "tau_max"):
-            check_number(me, name, getattr(self, name), low=0.0, low_open=True)
+            check_number(me, name, getattr(self, name), low=0.0, low_open=True, error=ConfigError)
         if self.tau_min > self.tau_max:
-            raise ValueError(f"{me}: tau_min {self.tau_min} exceeds tau_max {self.tau_max}")
+            raise ConfigError(f"{me}: tau_min {self.tau_min} exceeds tau_max {self.tau_max}")
         if self.alpha_min > self.alpha_max:
-            raise ValueError(f"{me}: alpha_min {self.alpha_min} exceeds alpha_max {self.alpha_max}")
+            raise ConfigError(
+                f"{me}: alpha_min {self.alpha_min} exceeds alpha_max {self.alpha_max}"
+            )
         if self.beta_min > self.beta_max:
-            raise ValueError(f"{me}: beta_min {self.beta_min} exceeds beta_max {self.beta_max}")
+            raise ConfigError(f"{me}: beta_min {self.beta_min} exceeds beta_max {self.beta_max}")
         if self.heuristic == "paper" and self.a == 0 and self.b == 0:
-            raise ValueError(f"{me}: a and b cannot both be 0 with the 'paper' heuristic")
+            raise ConfigError(f"{me}: a and b cannot both be 0 with the 'paper' heuristic")
         for name in (
             "pseudo_random",
             "adaptive_q0",
@@ -175,109 +188,221 @@ class ACOConfig:
             "taut",
             "corner_cutting",
         ):
-            check_bool(me, name, getattr(self, name))
-        if self.heuristic not in HEURISTICS:
-            raise ValueError(f"{me}: heuristic must be one of {HEURISTICS}, got {self.heuristic!r}")
-        if self.select not in SELECTS:
-            raise ValueError(f"{me}: select must be one of {SELECTS}, got {self.select!r}")
-        if self.fitness not in FITNESSES:
-            raise ValueError(f"{me}: fitness must be one of {FITNESSES}, got {self.fitness!r}")
-        if self.tau_unit not in TAU_UNITS:
-            raise ValueError(f"{me}: tau_unit must be one of {TAU_UNITS}, got {self.tau_unit!r}")
-        if self.elite_path not in ELITE_PATHS:
-            raise ValueError(
-                f"{me}: elite_path must be one of {ELITE_PATHS}, got {self.elite_path!r}"
-            )
-        if self.dead_end not in DEAD_ENDS:
-            raise ValueError(f"{me}: dead_end must be one of {DEAD_ENDS}, got {self.dead_end!r}")
+            check_bool(me, name, getattr(self, name), error=ConfigError)
+        for name, valid in (
+            ("heuristic", HEURISTICS),
+            ("select", SELECTS),
+            ("fitness", FITNESSES),
+            ("tau_unit", TAU_UNITS),
+            ("elite_path", ELITE_PATHS),
+            ("dead_end", DEAD_ENDS),
+        ):
+            reject_unknown(me, [getattr(self, name)], valid, what=name)
         if self.seed is not None:
-            check_number(me, "seed", self.seed, low=0, integer=True)
+            check_number(me, "seed", self.seed, low=0, integer=True, error=ConfigError)
 
 
 # --------------------------------------------------------------------- the equations
-def q0_schedule(q0: float, iterations: int) -> np.ndarray:
-    """q0 for iterations N = 1..NC by Eq. (8), q0_N = NC/(N+NC) * exp(q0_{N-1} - 1).
+# One small compiled function per equation of the article; the colony kernels of
+# planners.aco_colony call them (and the tests test them), so what is tested is what runs.
+@njit(cache=True)
+def pheromone_weight(tau: float, alpha: float) -> float:
+    """[tau_ij]^alpha of Eqs. (1) and (7) (alpha = 1 skips the power)."""
+    return tau if alpha == 1.0 else tau**alpha
 
-    Eq. (8) has q0 on both sides; it is read as a recursion started from the configured q0.
+
+@njit(cache=True)
+def heuristic_weight(log_base: float, beta: float) -> float:
+    """[eta_ij]^beta of Eqs. (1) and (7) from ``log_base = log(1 / eta_ij)``:
+    ``exp(-beta log_base)`` (``log_base`` = inf, as for going straight back, gives 0)."""
+    return math.exp(-beta * log_base)
+
+
+@njit(cache=True)
+def edge_heuristic_weight(d_ij: float, beta: float) -> float:
+    """[eta_ij]^beta of Eq. (1) with eta_ij = 1 / d_ij, the length of the move i -> j."""
+    return d_ij ** (-beta)
+
+
+@njit(cache=True)
+def transition_weight(tau_a: float, eta_edge: float, eta_node: float) -> float:
+    """The numerator of Eq. (1), ``[tau_ij]^alpha [eta_ij]^beta``, with [eta_ij]^beta split
+    into its factor of the move (``eta_edge``, :func:`edge_heuristic_weight` or 1) and of the
+    cell reached and the turn (``eta_node``, :func:`heuristic_weight`)."""
+    return tau_a * eta_edge * eta_node
+
+
+@njit(cache=True)
+def roulette(weights: np.ndarray, n: int, total: float, u: float) -> int:
+    """Draw from the transition probabilities of Eq. (1), P_j = w_j / sum(w), over the first
+    ``n`` candidate weights (their sum ``total`` > 0) with a uniform number ``u`` in [0, 1):
+    the first candidate whose cumulative weight exceeds ``u * total`` (the last if rounding
+    leaves none)."""
+    r = u * total
+    acc = 0.0
+    for i in range(n):
+        acc += weights[i]
+        if r < acc:
+            return i
+    return n - 1
+
+
+@njit(cache=True)
+def transition_choice(weights: np.ndarray, n: int, total: float, q: float, q0: float) -> int:
+    """The pseudo-random transition rule of Eq. (7) over the first ``n`` candidate weights of
+    Eq. (1) (their sum ``total``), with one uniform number ``q`` in [0, 1).
+
+    If q < q0, the argmax of the weights (ties broken from a rotation by ``q / q0``, so that
+    no move is favoured); otherwise the roulette of Eq. (1) with ``(q - q0) / (1 - q0)``
+    (uniform in [0, 1) again); q0 = 0 is the traditional ACO's roulette. Choice: if every
+    weight underflowed to 0, a uniform choice.
     """
-    out = np.empty(iterations)
-    q = float(q0)
-    for n in range(1, iterations + 1):
-        q = iterations / (n + iterations) * math.exp(q - 1.0)
-        out[n - 1] = q
-    return out
+    if q < q0:
+        off = int(q / q0 * n) % n
+        best = -1.0
+        pick = -1
+        for i in range(n):
+            c = (off + i) % n
+            if weights[c] > best:
+                best = weights[c]
+                pick = c
+        return pick
+    if total > 0.0:
+        u = (q - q0) / (1.0 - q0) if q0 > 0.0 else q
+        return roulette(weights, n, total, u)
+    return min(int(q * n), n - 1)
 
 
-def weight_schedule(
-    alpha_min: float, alpha_max: float, beta_min: float, beta_max: float, iterations: int
-) -> tuple[np.ndarray, np.ndarray]:
-    """(alpha, beta) for iterations N = 1..NC by Eq. (9), linear in N/NC as printed."""
-    frac = np.arange(1, iterations + 1) / iterations
-    alpha = alpha_min + (alpha_max - alpha_min) * frac
-    beta = beta_max - (beta_max - beta_min) * frac
-    return alpha, beta
+@njit(cache=True)
+def distance_factor(d2_je: float) -> float:
+    """d_je of Eq. (5) from the squared distance ``d2_je`` from candidate j to the goal e: its
+    cube root (the article's d_je = (distance^2)^(1/3))."""
+    return np.cbrt(d2_je)
 
 
-def direction_factor(psi_deg: Any) -> np.ndarray:
+@njit(cache=True)
+def direction_factor(psi_deg: float) -> float:
     """C_ij of Eq. (6): 360/psi, and 0.1 when psi = 180 degrees (straight on).
 
     psi is the angle at the current node between the lines to the previous and the next node;
     psi = 0 (going straight back) gives infinity (eta = 0).
     """
-    psi = np.asarray(psi_deg, dtype=float)
-    with np.errstate(divide="ignore"):
-        c = np.where(np.isclose(psi, 180.0), 0.1, 360.0 / psi)
-    return c
+    if abs(psi_deg - 180.0) <= 1e-8 + 1e-5 * 180.0:  # as np.isclose(psi, 180)
+        return 0.1
+    if psi_deg == 0.0:
+        return math.inf
+    return 360.0 / psi_deg
 
 
-def distance_factor(candidate_xy: Any, goal_xy: Any) -> np.ndarray:
-    """d_je of Eq. (5): the cube root of the squared distance from candidate j to goal e."""
-    d = np.asarray(candidate_xy, dtype=float) - np.asarray(goal_xy, dtype=float)
-    return np.cbrt(np.sum(d * d, axis=-1))
+@njit(cache=True)
+def heuristic_base(d_je: float, c_ij: float, a: float, b: float) -> float:
+    """1 / eta_ij of Eq. (5), ``a d_je + b C_ij`` (the colony works with log(1 / eta))."""
+    return a * d_je + b * c_ij
 
 
-def paper_heuristic(d_je: Any, c_ij: Any, a: float = 0.7, b: float = 0.3) -> np.ndarray:
-    """eta_ij = 1 / (a d_je + b C_ij), Eq. (5)."""
-    with np.errstate(divide="ignore"):
-        return 1.0 / (a * np.asarray(d_je, dtype=float) + b * np.asarray(c_ij, dtype=float))
+@njit(cache=True)
+def adaptive_q0(q0_prev: float, n: int, nc: int) -> float:
+    """q0 at iteration N by Eq. (8), ``NC / (N + NC) * exp(q0_{N-1} - 1)``.
 
-
-def ant_levels(lengths: Any, R: float) -> tuple[np.ndarray, np.ndarray]:
-    """Fitness (Eq. 10) and level 1, 2 or 3 (Eq. 11) of the ants that reached the goal.
-
-    fit = L_b / L_k with L_b the iteration's best; level 1 if fit = 1, 2 if R < fit < 1, else 3.
-    Ants with infinite length (no path) get fitness 0 and level 3.
+    Eq. (8) has q0 on both sides; it is read as a recursion started from the configured q0.
     """
-    L = np.asarray(lengths, dtype=float)
-    ok = np.isfinite(L)
-    fit = np.zeros_like(L)
-    if ok.any():
-        fit[ok] = L[ok].min() / L[ok]
-    level = np.where(fit >= 1.0 - 1e-12, 1, np.where(fit > R, 2, 3))
-    level[~ok] = 3
-    return fit, level
+    return nc / (n + nc) * math.exp(q0_prev - 1.0)
 
 
-def graded_deposits(lengths: Any, R: float, Q: float) -> np.ndarray:
-    """Pheromone each ant lays on each of its moves by Eq. (14) (third level: 0).
-
-    First level: Q fit/L_b + Q fit/L_a - Q fit/L_w; second: 2 Q fit/L_k - Q fit/L_w, with L_a the
-    mean and L_w the worst length of the iteration. Both are >= 0 since L_b <= L_k <= L_w.
-    """
-    L = np.asarray(lengths, dtype=float)
-    ok = np.isfinite(L)
-    out = np.zeros_like(L)
-    if not ok.any():
-        return out
-    fit, level = ant_levels(L, R)
-    lb, lw, la = L[ok].min(), L[ok].max(), L[ok].mean()
-    one = level == 1
-    two = level == 2
-    out[one] = Q * fit[one] / lb + Q * fit[one] / la - Q * fit[one] / lw
-    out[two] = 2.0 * Q * fit[two] / L[two] - Q * fit[two] / lw
+@njit(cache=True)
+def q0_schedule(q0: float, iterations: int) -> np.ndarray:
+    """q0 for iterations N = 1..NC by :func:`adaptive_q0` (Eq. 8), started from ``q0``."""
+    out = np.empty(iterations)
+    q = float(q0)
+    for n in range(1, iterations + 1):
+        q = adaptive_q0(q, n, iterations)
+        out[n - 1] = q
     return out
 
 
+@njit(cache=True)
+def adaptive_weights(
+    n: int, nc: int, alpha_min: float, alpha_max: float, beta_min: float, beta_max: float
+) -> tuple[float, float]:
+    """(alpha, beta) at iteration N of NC by Eq. (9), linear in N/NC as printed."""
+    frac = n / nc
+    alpha = alpha_min + (alpha_max - alpha_min) * frac
+    beta = beta_max - (beta_max - beta_min) * frac
+    return alpha, beta
+
+
+@njit(cache=True)
+def weight_schedule(
+    alpha_min: float, alpha_max: float, beta_min: float, beta_max: float, iterations: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """(alpha, beta) for iterations N = 1..NC by :func:`adaptive_weights` (Eq. 9)."""
+    alpha = np.empty(iterations)
+    beta = np.empty(iterations)
+    for n in range(1, iterations + 1):
+        alpha[n - 1], beta[n - 1] = adaptive_weights(
+            n, iterations, alpha_min, alpha_max, beta_min, beta_max
+        )
+    return alpha, beta
+
+
+@njit(cache=True)
+def evaporate(tau: np.ndarray, rho: float) -> None:
+    """The evaporation of Eqs. (2), (12) and (15), in place: tau <- (1 - rho) tau."""
+    tau *= 1.0 - rho
+
+
+@njit(cache=True)
+def ant_deposit(Q: float, L_k: float) -> float:
+    """Delta tau^k of Eq. (4): Q / L_k on every move of ant k."""
+    return Q / L_k
+
+
+@njit(cache=True)
+def ant_fitness(L_b: float, L_k: float) -> float:
+    """fit of Eq. (10): L_b / L_k, with L_b the iteration's best length."""
+    return L_b / L_k
+
+
+@njit(cache=True)
+def ant_level(fit: float, R: float) -> int:
+    """The rank of Eq. (11): 1 if fit = 1 (to 1e-12), 2 if R < fit < 1, else 3."""
+    if fit >= 1.0 - 1e-12:
+        return 1
+    if fit > R:
+        return 2
+    return 3
+
+
+@njit(cache=True)
+def graded_deposit(
+    level: int, fit: float, L_k: float, L_b: float, L_a: float, L_w: float, Q: float
+) -> float:
+    """Delta tau^k of Eq. (14) on every move of an ant of ``level`` (Eq. 11).
+
+    First level: Q fit/L_b + Q fit/L_a - Q fit/L_w; second: 2 Q fit/L_k - Q fit/L_w, with L_a
+    the mean and L_w the worst length of the iteration; third: 0. Both are >= 0 since
+    L_b <= L_k <= L_w.
+    """
+    if level == 1:
+        return Q * fit / L_b + Q * fit / L_a - Q * fit / L_w
+    if level == 2:
+        return 2.0 * Q * fit / L_k - Q * fit / L_w
+    return 0.0
+
+
+@njit(cache=True)
+def best_reward(rho: float, Q: float, L_b: float) -> float:
+    """rho Delta tau+ of Eqs. (15)-(16) on every move of the best path: rho Q / L_b."""
+    return rho * Q / L_b
+
+
+@njit(cache=True)
+def worst_penalty(Q: float, L_w: float) -> float:
+    """-Delta tau- of Eqs. (15) and (17) on every move of the worst path: -Q / L_w."""
+    return -Q / L_w
+
+
+# --------------------------------------------------------------------- turn classes
 def turn_classes() -> np.ndarray:
     """``cls[kp, k]``: heading change class (0: 0, 1: 45, 2: 90, 3: 135, 4: 180 degrees) from
     previous move ``kp`` to move ``k``; row 8 (no previous move) is class 0 (straight)."""
@@ -294,621 +419,3 @@ def turn_classes() -> np.ndarray:
 TURN_CLASSES = turn_classes()
 # psi = 180 deg - heading change.
 PSI_OF_CLASS = np.array([180.0, 135.0, 90.0, 45.0, 0.0])
-
-
-# --------------------------------------------------------------------- compiled kernels
-@njit(cache=True)
-def _next_uniform(state: np.uint64) -> tuple[np.uint64, float]:
-    """splitmix64: next state and a uniform number in [0, 1)."""
-    state = state + np.uint64(0x9E3779B97F4A7C15)
-    z = state
-    z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
-    z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
-    z = z ^ (z >> np.uint64(31))
-    return state, float(z >> np.uint64(11)) * (1.0 / 9007199254740992.0)
-
-
-@njit(cache=True)
-def _walk_colony(
-    nbr: np.ndarray,
-    step_len: np.ndarray,
-    tau: np.ndarray,
-    alpha: float,
-    tau_a: np.ndarray,
-    eta_k: np.ndarray,
-    log_base: np.ndarray,
-    beta: float,
-    eta_jc: np.ndarray,
-    cache_mark: int,
-    tau_a_mark: np.ndarray,
-    eta_mark: np.ndarray,
-    turn_cls: np.ndarray,
-    start: int,
-    goal: int,
-    q0: float,
-    seeds: np.ndarray,
-    backtrack: bool,
-    max_steps: int,
-    stamp: np.ndarray,
-    stamp_base: int,
-    paths: np.ndarray,
-    moves: np.ndarray,
-    counts: np.ndarray,
-    lengths: np.ndarray,
-) -> None:
-    """Walk every ant of one iteration.
-
-    The attractiveness of move k from cell i to cell j after move kp is
-    ``tau_a[i, k] * eta_k[k] * eta_jc[j, turn_cls[kp, k]]``, where ``tau_a = tau^alpha`` and
-    ``eta_jc = exp(-beta log_base)`` are filled lazily, for the cells the ants reach, when
-    their ``*_mark`` differs from ``cache_mark``. With probability q0 the ant takes
-    the most attractive move (Eq. 7; ties broken from a random rotation), otherwise it spins
-    the roulette of Eq. (1). Results: ``paths[a, :counts[a]]`` (flat cells), ``moves`` (the move
-    into each cell, 8 for the start), ``lengths`` (inf for an ant that failed).
-    """
-    n_ants = seeds.shape[0]
-    cand_k = np.empty(8, dtype=np.int64)
-    cand_w = np.empty(8)
-    for a in range(n_ants):
-        mark = stamp_base + a + 1
-        state = np.uint64(seeds[a])
-        paths[a, 0] = start
-        moves[a, 0] = 8
-        stamp[start] = mark
-        cnt = 1
-        steps = 0
-        reached = start == goal
-        while not reached and steps < max_steps:
-            cur = paths[a, cnt - 1]
-            kp = moves[a, cnt - 1]
-            nc = 0
-            total = 0.0
-            if tau_a_mark[cur] != cache_mark:
-                tau_a_mark[cur] = cache_mark
-                for k in range(8):
-                    if nbr[cur, k] >= 0:
-                        tau_a[cur, k] = tau[cur, k] if alpha == 1.0 else tau[cur, k] ** alpha
-            for k in range(8):
-                j = nbr[cur, k]
-                if j < 0 or stamp[j] == mark:
-                    continue
-                if eta_mark[j] != cache_mark:
-                    eta_mark[j] = cache_mark
-                    for c in range(log_base.shape[1]):
-                        eta_jc[j, c] = math.exp(-beta * log_base[j, c])
-                w = tau_a[cur, k] * eta_k[k] * eta_jc[j, turn_cls[kp, k]]
-                cand_k[nc] = k
-                cand_w[nc] = w
-                total += w
-                nc += 1
-            steps += 1
-            if nc == 0:
-                if not backtrack or cnt == 1:
-                    break
-                cnt -= 1  # back-track: the dead end stays tabu
-                continue
-            state, q = _next_uniform(state)
-            pick = -1
-            if q < q0:
-                off = int(q / q0 * nc) % nc
-                best = -1.0
-                for i in range(nc):
-                    c = (off + i) % nc
-                    if cand_w[c] > best:
-                        best = cand_w[c]
-                        pick = c
-            elif total > 0.0:
-                u = (q - q0) / (1.0 - q0) if q0 > 0.0 else q
-                r = u * total
-                acc = 0.0
-                pick = nc - 1
-                for i in range(nc):
-                    acc += cand_w[i]
-                    if r < acc:
-                        pick = i
-                        break
-            else:  # every weight underflowed: uniform choice
-                pick = min(int(q * nc), nc - 1)
-            k = cand_k[pick]
-            j = nbr[cur, k]
-            stamp[j] = mark
-            paths[a, cnt] = j
-            moves[a, cnt] = k
-            cnt += 1
-            reached = j == goal
-        if reached:
-            length = 0.0
-            for i in range(1, cnt):
-                length += step_len[moves[a, i]]
-            counts[a] = cnt
-            lengths[a] = length
-        else:
-            counts[a] = 0
-            lengths[a] = np.inf
-
-
-@njit(cache=True)
-def _deposit(tau: np.ndarray, paths: np.ndarray, moves: np.ndarray, a: int, n: int, d: float):
-    for i in range(1, n):
-        tau[paths[a, i - 1], moves[a, i]] += d
-
-
-@njit(cache=True)
-def _update_pheromone(
-    tau: np.ndarray,
-    paths: np.ndarray,
-    moves: np.ndarray,
-    counts: np.ndarray,
-    lengths: np.ndarray,
-    rho: float,
-    Q: float,
-    graded: bool,
-    R: float,
-    elite: bool,
-    tau_min: float,
-    tau_max: float,
-    gb_path: np.ndarray,
-    gb_moves: np.ndarray,
-    gb_count: int,
-    gb_len: float,
-) -> None:
-    """One pheromone update on the directed moves ``tau[cell, move]``.
-
-    tau <- (1 - rho) tau + sum_k dtau_k [+ rho dtau+ - dtau-], then clipped to
-    [tau_min, tau_max]; dtau_k is Q/L_k (Eq. 4) or graded (Eq. 14); dtau+ = Q/L_b on the
-    iteration's best path and dtau- = Q/L_w on its worst (Eqs. 15-17). If ``gb_count > 0``
-    the reward of Eq. (16) goes to the path ``gb_path[0, :gb_count]`` (moves ``gb_moves``) of
-    length ``gb_len`` instead of the iteration's best (``elite_path="global"``).
-    """
-    n_ants = lengths.shape[0]
-    tau *= 1.0 - rho
-    lb = np.inf
-    lw = -np.inf
-    tot = 0.0
-    n_ok = 0
-    ib = -1
-    iw = -1
-    for a in range(n_ants):
-        L = lengths[a]
-        if not np.isfinite(L):
-            continue
-        n_ok += 1
-        tot += L
-        if L < lb:
-            lb = L
-            ib = a
-        if L > lw:
-            lw = L
-            iw = a
-    if n_ok > 0:
-        la = tot / n_ok
-        for a in range(n_ants):
-            L = lengths[a]
-            if not np.isfinite(L) or L <= 0.0:
-                continue
-            if graded:
-                fit = lb / L
-                if fit >= 1.0 - 1e-12:
-                    d = Q * fit / lb + Q * fit / la - Q * fit / lw
-                elif fit > R:
-                    d = 2.0 * Q * fit / L - Q * fit / lw
-                else:
-                    d = 0.0
-            else:
-                d = Q / L
-            if d != 0.0:
-                _deposit(tau, paths, moves, a, counts[a], d)
-        if elite and lb > 0.0:
-            if gb_count > 0 and gb_len > 0.0:
-                _deposit(tau, gb_path, gb_moves, 0, gb_count, rho * Q / gb_len)
-            else:
-                _deposit(tau, paths, moves, ib, counts[ib], rho * Q / lb)
-            _deposit(tau, paths, moves, iw, counts[iw], -Q / lw)
-    h, m = tau.shape
-    for i in range(h):
-        for k in range(m):
-            v = tau[i, k]
-            if v < tau_min:
-                tau[i, k] = tau_min
-            elif v > tau_max:
-                tau[i, k] = tau_max
-
-
-@njit(cache=True)
-def _path_hash(paths: np.ndarray, a: int, n: int) -> int:
-    """64-bit FNV-1a hash of ant ``a``'s first ``n`` cells and of ``n`` (wrapping)."""
-    h = np.uint64(14695981039346656037) ^ np.uint64(n)
-    for i in range(n):
-        h = (h ^ np.uint64(paths[a, i])) * np.uint64(1099511628211)
-    return np.int64(h)
-
-
-@njit(cache=True)
-def _key_node_lengths(
-    cells: np.ndarray,
-    sums: np.ndarray,
-    paths: np.ndarray,
-    counts: np.ndarray,
-    lengths: np.ndarray,
-    ends_uw: np.ndarray,
-    resolution: float,
-    corner_cutting: bool,
-    cache: dict,
-) -> None:
-    """Replace each arrived ant's grid length by the length of its key-node path (metres),
-    the path ``AntColonyPlanner.plan`` would shorten: cell centres and the exact ends.
-    ``cache`` maps a path's hash (its cells) to that length across the iterations of a run;
-    two different paths of one run share a 64-bit hash with a probability of about 1e-12."""
-    width = cells.shape[1]
-    for a in range(lengths.shape[0]):
-        n = counts[a]
-        if n == 0 or not np.isfinite(lengths[a]):
-            continue
-        key = _path_hash(paths, a, n)
-        if key in cache:
-            lengths[a] = cache[key]
-            continue
-        # Cell centres, with the exact start and goal before and after them where they differ
-        # from their cells' centres (as grid_search.cells_to_polyline).
-        uw = np.empty((n + 2, 2))
-        m = 0
-        for i in range(n):
-            cu, cw = paths[a, i] % width + 0.5, paths[a, i] // width + 0.5
-            if i == 0 and max(abs(ends_uw[0, 0] - cu), abs(ends_uw[0, 1] - cw)) > 1e-12:
-                uw[m] = ends_uw[0]
-                m += 1
-            uw[m, 0], uw[m, 1] = cu, cw
-            m += 1
-        if max(abs(ends_uw[1, 0] - uw[m - 1, 0]), abs(ends_uw[1, 1] - uw[m - 1, 1])) > 1e-12:
-            uw[m] = ends_uw[1]
-            m += 1
-        uw = uw[:m]
-        keep = key_node_scan(cells, sums, uw, corner_cutting)
-        total = 0.0
-        for i in range(1, keep.shape[0]):
-            p, q = uw[keep[i - 1]], uw[keep[i]]
-            total += math.hypot(q[0] - p[0], q[1] - p[1])
-        lengths[a] = total * resolution
-        cache[key] = lengths[a]
-
-
-@njit(cache=True)
-def _colony(
-    nbr: np.ndarray,
-    step_len: np.ndarray,
-    tau: np.ndarray,
-    log_base: np.ndarray,
-    edge_heuristic: bool,
-    turn_cls: np.ndarray,
-    start: int,
-    goal: int,
-    alpha_s: np.ndarray,
-    beta_s: np.ndarray,
-    q0_s: np.ndarray,
-    seeds: np.ndarray,
-    backtrack: bool,
-    max_steps: int,
-    rho: float,
-    Q: float,
-    graded: bool,
-    R: float,
-    elite: bool,
-    tau_min: float,
-    tau_max: float,
-    elite_global: bool,
-    history: np.ndarray,
-    best_path: np.ndarray,
-    iter_paths: np.ndarray,
-    iter_counts: np.ndarray,
-    fit_cells: np.ndarray,
-    fit_sums: np.ndarray,
-    ends_uw: np.ndarray,
-    resolution: float,
-    corner_cutting: bool,
-) -> tuple[int, int]:
-    """Run every iteration; return (cells in the best path, iteration it was first found).
-
-    If ``fit_cells`` (the map's blocked cells) has rows, the ants are ranked and rewarded by
-    their key-node path length instead of their grid length (``ACOConfig.fitness``).
-
-    ``history[N-1]`` receives the best length after iteration N; ``best_path`` the best path's
-    flat cells (its length is the first value returned, 0 if no ant ever reached the goal).
-    If ``iter_paths`` has rows, row N-1 receives iteration N's best path (``iter_counts``
-    cells; 0 if no ant of that iteration reached the goal).
-    """
-    n, m = tau.shape
-    n_iter, n_ants = seeds.shape
-    tau_a = np.empty_like(tau)
-    eta_jc = np.ones_like(log_base)
-    eta_k = np.ones(8)
-    tau_a_mark = np.zeros(n, dtype=np.int64)
-    eta_mark = np.zeros(n, dtype=np.int64)
-    paths = np.empty((n_ants, n), dtype=np.int64)
-    moves = np.empty((n_ants, n), dtype=np.int64)
-    counts = np.zeros(n_ants, dtype=np.int64)
-    lengths = np.empty(n_ants)
-    stamp = np.zeros(n, dtype=np.int64)
-    gb_path = np.zeros((1, n), dtype=np.int64)
-    gb_moves = np.zeros((1, n), dtype=np.int64)
-    best_len = np.inf
-    best_cnt = 0
-    it_best = 0
-    kn_cache = Dict.empty(key_type=types.int64, value_type=types.float64)
-    for it in range(n_iter):
-        alpha = alpha_s[it]
-        beta = beta_s[it]
-        if edge_heuristic:
-            for k in range(8):
-                eta_k[k] = step_len[k] ** (-beta)
-        _walk_colony(
-            nbr,
-            step_len,
-            tau,
-            alpha,
-            tau_a,
-            eta_k,
-            log_base,
-            beta,
-            eta_jc,
-            it + 1,
-            tau_a_mark,
-            eta_mark,
-            turn_cls,
-            start,
-            goal,
-            q0_s[it],
-            seeds[it],
-            backtrack,
-            max_steps,
-            stamp,
-            it * n_ants,
-            paths,
-            moves,
-            counts,
-            lengths,
-        )
-        if fit_cells.shape[0] > 0:
-            _key_node_lengths(
-                fit_cells,
-                fit_sums,
-                paths,
-                counts,
-                lengths,
-                ends_uw,
-                resolution,
-                corner_cutting,
-                kn_cache,
-            )
-        a_best = 0
-        for a in range(1, n_ants):
-            if lengths[a] < lengths[a_best]:
-                a_best = a
-        if lengths[a_best] < best_len - 1e-9:
-            best_len = lengths[a_best]
-            best_cnt = counts[a_best]
-            best_path[:best_cnt] = paths[a_best, :best_cnt]
-            gb_path[0, :best_cnt] = paths[a_best, :best_cnt]
-            gb_moves[0, :best_cnt] = moves[a_best, :best_cnt]
-            it_best = it + 1
-        _update_pheromone(
-            tau, paths, moves, counts, lengths, rho, Q, graded, R, elite, tau_min, tau_max,
-            gb_path, gb_moves, best_cnt if elite_global else 0, best_len,
-        )  # fmt: skip
-        history[it] = best_len
-        if iter_paths.shape[0] > 0:  # keep every iteration's best ant
-            iter_counts[it] = counts[a_best]
-            iter_paths[it, : counts[a_best]] = paths[a_best, : counts[a_best]]
-    return best_cnt, it_best
-
-
-# --------------------------------------------------------------------- the planner
-class AntColonyPlanner:
-    """ACO / IACO global planner; ``plan(grid, start, goal)`` returns a PlanResult.
-
-    Args:
-        config: the colony's parameters (default: the paper's traditional ACO).
-    """
-
-    def __init__(self, config: ACOConfig | None = None) -> None:
-        self.config = ACOConfig() if config is None else config
-        if not isinstance(self.config, ACOConfig):
-            raise TypeError(f"config must be an ACOConfig, got {type(config).__name__}")
-
-    def __repr__(self) -> str:
-        return f"AntColonyPlanner({self.config})"
-
-    def schedules(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(alpha, beta, q0) used at iterations 1..NC (q0 = 0: roulette only)."""
-        c = self.config
-        n = c.iterations
-        if c.adaptive_weights:
-            alpha, beta = weight_schedule(c.alpha_min, c.alpha_max, c.beta_min, c.beta_max, n)
-        else:
-            alpha, beta = np.full(n, float(c.alpha)), np.full(n, float(c.beta))
-        if not c.pseudo_random:
-            q0 = np.zeros(n)
-        elif c.adaptive_q0:
-            q0 = q0_schedule(c.q0, n)
-        else:
-            q0 = np.full(n, float(c.q0))
-        return alpha, beta, q0
-
-    def plan(self, grid: OccupancyGrid, start: Any, goal: Any) -> PlanResult:
-        """Plan from ``start`` to ``goal`` (metres) on ``grid``."""
-        t0 = time.perf_counter()
-        c = self.config
-        cc = c.corner_cutting
-        pts, failed = validate_query(grid, start, goal, corner_cutting=cc)
-        if failed is not None:
-            return failed_result(failed, t0)
-        s_pt, g_pt = pts
-        h, w = grid.shape
-        sr, sc = cell_of(grid, s_pt)
-        gr, gc = cell_of(grid, g_pt)
-        s, t = sr * w + sc, gr * w + gc
-        if s == t:
-            path = cells_to_polyline(grid, np.array([[sr, sc]]), s_pt, g_pt)
-            return found_result(path, t0, cc, grid_path=np.array([[sr, sc]]), key_nodes=path.copy())
-        best_cells, history, it_best, candidates = self._run_colony(grid, s, t, gr, gc, s_pt, g_pt)
-        if best_cells is None:
-            return failed_result(
-                PlanResult(
-                    PlanStatus.NO_PATH,
-                    history=history,
-                    message=f"no ant reached the goal in {c.iterations} iterations",
-                    corner_cutting=cc,
-                ),
-                t0,
-            )
-
-        def shorten(cells: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-            """(grid cells (row, col), key nodes) of a flat-cell grid path."""
-            crc = np.stack([cells // w, cells % w], axis=1)
-            cpoly = cells_to_polyline(grid, crc, s_pt, g_pt)
-            return crc, shorten_key_nodes(grid, cpoly, corner_cutting=cc)
-
-        corners = corner_vertices(grid.cells, cc) if c.taut else None
-
-        def finish(crc: np.ndarray, ckeys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-            """(key nodes, returned path) of a grid path and its key nodes."""
-            if c.key_nodes:
-                if c.taut:
-                    ckeys = taut_path(grid, ckeys, corner_cutting=cc, corners=corners)
-                return ckeys, ckeys
-            cpoly = cells_to_polyline(grid, crc, s_pt, g_pt)
-            if c.taut:
-                return ckeys, taut_path(grid, cpoly, corner_cutting=cc, corners=corners)
-            return ckeys, cpoly
-
-        if c.select == "grid":
-            rc, keys = shorten(best_cells)
-            keys, path = finish(rc, keys)
-        else:
-            # Every iteration's best grid path is finished; the returned one is the shortest
-            # by key-node path ("key_nodes") or returned path ("taut"), earliest on ties. With
-            # turn_tolerance > 0, the fewest turns wins among those within that relative slack
-            # of the shortest. iterations_to_best is the chosen path's iteration.
-            done: dict[bytes, tuple[np.ndarray, np.ndarray, float, int]] = {}
-            scored = []
-            for it, cells in candidates:
-                crc, ckeys = shorten(cells)
-                tag = ckeys.tobytes()
-                if tag not in done:  # the finishing step depends on the key nodes only
-                    ck, cp = finish(crc, ckeys)
-                    length = path_length(ck if c.select == "key_nodes" else cp)
-                    turns = count_turns(cp) if c.turn_tolerance > 0 else 0
-                    done[tag] = (ck, cp, length, turns)
-                ck, cp, length, turns = done[tag]
-                scored.append((length, turns, it, crc, ck, cp))
-            shortest = min(x[0] for x in scored)
-            slack = shortest * c.turn_tolerance + 1e-9
-            pick = min(
-                (x for x in scored if x[0] <= shortest + slack),
-                key=lambda x: (x[1], x[0], x[2]) if c.turn_tolerance > 0 else (x[0], x[2]),
-            )
-            _, _, it_best, rc, keys, path = pick
-        return found_result(
-            path,
-            t0,
-            cc,
-            grid_path=rc,
-            key_nodes=keys,
-            history=history,
-            iterations_to_best=it_best,
-        )
-
-    def _run_colony(
-        self,
-        grid: OccupancyGrid,
-        s: int,
-        t: int,
-        gr: int,
-        gc: int,
-        start_xy: np.ndarray,
-        goal_xy: np.ndarray,
-    ) -> tuple[np.ndarray | None, np.ndarray, int, list[tuple[int, np.ndarray]]]:
-        c = self.config
-        h, w = grid.shape
-        n = h * w
-        nbr = neighbour_table(grid.cells, c.corner_cutting)
-        step_len = NEIGHBOUR_COSTS * grid.resolution
-        n_free = int((~grid.cells).sum())
-        max_steps = c.max_steps if c.max_steps > 0 else 2 * n_free + 2
-        rng = np.random.default_rng(c.seed)
-        alpha_s, beta_s, q0_s = self.schedules()
-
-        # Distances from every cell to the goal cell, metres.
-        rr, cc_ = np.divmod(np.arange(n), w)
-        d2 = ((rr - gr) ** 2 + (cc_ - gc) ** 2) * grid.resolution**2
-        if c.heuristic == "paper":
-            c_cls = direction_factor(PSI_OF_CLASS)  # inf for going straight back
-            base = c.a * np.cbrt(d2)[:, None] + c.b * c_cls[None, :]
-        elif c.heuristic == "goal":
-            d = np.maximum(np.sqrt(d2), GOAL_DISTANCE_FLOOR * grid.resolution)
-            base = np.repeat(d[:, None], N_TURN_CLASSES, axis=1)
-        else:
-            base = np.ones((n, N_TURN_CLASSES))
-        # eta = 1/base, so eta^beta = exp(-beta log base); going straight back (base inf) gets 0.
-        log_base = np.ascontiguousarray(np.minimum(np.log(base), 700.0))
-        seeds = rng.integers(0, 2**63 - 1, size=(c.iterations, c.ants), dtype=np.int64)
-        # The article gives no tau0 nor bounds; by default they are in units of Q / L_ref,
-        # L_ref = obstacle-free octile distance start -> goal (a lower bound on every path).
-        unit = 1.0
-        if c.tau_unit == "reference":
-            sr_, sc_ = divmod(s, w)
-            dr, dc = abs(sr_ - gr), abs(sc_ - gc)
-            l_ref = (max(dr, dc) + (math.sqrt(2.0) - 1.0) * min(dr, dc)) * grid.resolution
-            unit = c.Q / l_ref
-        tau_lo, tau_hi = float(c.tau_min) * unit, float(c.tau_max) * unit
-        tau = np.full((n, 8), float(c.tau0) * unit)
-        history = np.full(c.iterations, math.inf)
-        best_path = np.empty(n, dtype=np.int64)
-        keep = c.select != "grid"
-        iter_paths = np.zeros((c.iterations, n) if keep else (0, 0), dtype=np.int64)
-        iter_counts = np.zeros(c.iterations if keep else 0, dtype=np.int64)
-        by_key_nodes = c.fitness == "key_nodes"
-        fit_cells = np.ascontiguousarray(grid.cells if by_key_nodes else np.zeros((0, 0), bool))
-        fit_sums = blocked_sums(fit_cells)
-        ends_uw = np.ascontiguousarray(grid.grid_coords(np.array([start_xy, goal_xy])), dtype=float)
-        best_cnt, it_best = _colony(
-            nbr,
-            step_len,
-            tau,
-            log_base,
-            c.heuristic == "edge",
-            TURN_CLASSES,
-            s,
-            t,
-            np.ascontiguousarray(alpha_s, dtype=float),
-            np.ascontiguousarray(beta_s, dtype=float),
-            np.ascontiguousarray(q0_s, dtype=float),
-            seeds.astype(np.uint64),
-            c.dead_end == "backtrack",
-            max_steps,
-            float(c.rho),
-            float(c.Q),
-            c.graded_update,
-            float(c.R),
-            c.elite_update,
-            tau_lo,
-            tau_hi,
-            c.elite_path == "global",
-            history,
-            best_path,
-            iter_paths,
-            iter_counts,
-            fit_cells,
-            fit_sums,
-            ends_uw,
-            float(grid.resolution),
-            c.corner_cutting,
-        )
-        best_cells = best_path[:best_cnt].copy() if best_cnt > 0 else None
-        candidates: list[tuple[int, np.ndarray]] = []
-        seen: set[bytes] = set()
-        for it in range(len(iter_counts)):
-            cells = iter_paths[it, : iter_counts[it]]
-            if iter_counts[it] > 0 and cells.tobytes() not in seen:
-                seen.add(cells.tobytes())
-                candidates.append((it + 1, cells.copy()))
-        return best_cells, history, it_best, candidates

@@ -1,14 +1,17 @@
-"""What every global planner returns, and the query checks they share."""
+"""What every global planner returns, the query checks they share and the builders of their
+results."""
 
 from __future__ import annotations
 
 import enum
+import time
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 import numpy as np
 
 from iacodwa_gym.maps import MapError, OccupancyGrid
+from iacodwa_gym.metrics import count_turns, path_length
 
 
 class PlanStatus(str, enum.Enum):
@@ -75,3 +78,36 @@ def validate_query(
         status = PlanStatus.NO_PATH if "not connected" in str(err) else PlanStatus.INVALID_QUERY
         return None, PlanResult(status, message=str(err), corner_cutting=corner_cutting)
     return pts, None
+
+
+# --------------------------------------------------------------------- result builders
+def found_result(
+    path: np.ndarray,
+    t0: float,
+    corner_cutting: bool,
+    grid_path: np.ndarray | None = None,
+    key_nodes: np.ndarray | None = None,
+    history: np.ndarray | None = None,
+    iterations_to_best: int = 0,
+    message: str = "",
+) -> PlanResult:
+    """A FOUND result with length and turns from ``iacodwa_gym.metrics``."""
+    return PlanResult(
+        PlanStatus.FOUND,
+        path=np.asarray(path, dtype=float),
+        length=path_length(path) if len(path) > 1 else 0.0,
+        turns=count_turns(path) if len(path) > 2 else 0,
+        grid_path=np.zeros((0, 2), dtype=np.int64) if grid_path is None else grid_path,
+        key_nodes=np.zeros((0, 2)) if key_nodes is None else key_nodes,
+        history=np.zeros(0) if history is None else history,
+        iterations_to_best=iterations_to_best,
+        time_s=time.perf_counter() - t0,
+        message=message or f"corner_cutting={corner_cutting}",
+        corner_cutting=corner_cutting,
+    )
+
+
+def failed_result(result: PlanResult, t0: float) -> PlanResult:
+    """Stamp the wall time on a failed result from :func:`validate_query`."""
+    result.time_s = time.perf_counter() - t0
+    return result

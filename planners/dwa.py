@@ -17,8 +17,11 @@ The algorithm is a handful of pure functions that read like the equations:
   :func:`improved_obstacle_term`, :func:`key_node_term` -- the terms of Eqs. (23)-(26);
 * :func:`normalise`, :func:`evaluate` -- the normalisation delta and the weighted sum.
 
-:class:`DWAPlanner` chains them into one control step; :func:`simulate` closes the loop with
-the same motion model (no physics engine), for tests and quick experiments.
+:class:`DWAPlanner` chains them into one control step; ``iacodwa_bench.closed_loop.simulate``
+closes the loop with the same motion model (no physics engine), for tests and quick
+experiments.
+
+The parameters are :class:`~planners.dwa_config.DWAConfig` (importable from here too).
 
 Units: metres, radians, seconds. A pose is (x, y, theta) in the world frame of ``maps.py``;
 a velocity is (v, omega).
@@ -26,10 +29,8 @@ a velocity is (v, omega).
 
 from __future__ import annotations
 
-import dataclasses
 import enum
 import math
-from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -38,10 +39,10 @@ from numba import njit
 from scipy.spatial import cKDTree
 
 from iacodwa_gym.maps import OccupancyGrid
-from iacodwa_gym.validation import check_bool, check_number
+from iacodwa_gym.robot import window_limits
+from planners.dwa_config import DWAConfig
 
 __all__ = [
-    "ClosedLoopResult",
     "DWAConfig",
     "DWADecision",
     "DWAPlanner",
@@ -60,201 +61,8 @@ __all__ = [
     "rollout",
     "sample_window",
     "scan_to_world",
-    "simulate",
     "velocity_term",
 ]
-
-_MAX_ROLLOUTS = 100_000  # a window larger than this is a configuration mistake
-_SAFETY_REFERENCES = ("body", "centre")
-_ADMISSIBILITY = ("whole", "braking")
-_POSITIVE = (
-    "v_max", "omega_max", "a_v", "a_w", "dec_v", "dec_w", "v_res", "omega_res", "dt",
-    "pass_radius",
-)  # fmt: skip
-_NON_NEGATIVE = ("v_min", "sigma", "tau", "gamma", "epsilon", "safety_distance", "robot_radius")
-
-
-# --------------------------------------------------------------------------- configuration
-@dataclass(frozen=True)
-class DWAConfig:
-    """Parameters of DWA / IDWA. Defaults are the article's Table 2 (converted to radians).
-
-    Attributes:
-        improved: False: traditional evaluation G of Eq. (23); True: IG of Eq. (26) (the
-            obstacle term of Eq. (24) and the key-node term of Eq. (25)).
-        v_min: minimum linear speed, m/s (>= 0: the AGV drives forward only).
-        v_max: maximum linear speed, m/s (Table 2: 1).
-        omega_max: maximum turn rate, rad/s; the range is [-omega_max, omega_max]
-            (Table 2: 20 deg/s).
-        a_v: maximum linear acceleration, m/s^2 (Table 2: 0.2).
-        a_w: maximum angular acceleration, rad/s^2 (Table 2: 50 deg/s^2).
-        dec_v: maximum linear deceleration (v_b of Eqs. 20-21), m/s^2; None: equal to ``a_v``
-            (the article gives none).
-        dec_w: maximum angular deceleration, rad/s^2; None: equal to ``a_w``.
-        v_res: linear velocity resolution, m/s (Table 2: 0.01).
-        omega_res: angular velocity resolution, rad/s (Table 2: 1 deg/s).
-        dt: time resolution: control period and rollout step, s (Table 2: 0.1).
-        predict_time: forecast period, s (Table 2: 3).
-        sigma: weight of the heading term (Table 2: 0.2).
-        tau: weight of the velocity term (Table 2: 0.3).
-        gamma: weight of the obstacle term (Table 2: 0.2).
-        epsilon: weight of the key-node term, IDWA only (Table 2: 0.2).
-        safety_distance: R of Eq. (24), metres (Table 2: 0.35).
-        robot_radius: radius of the robot's body, metres; clearances are measured from the
-            body (centre distance minus radius). 0 treats the AGV as a point, as the article's
-            grid simulations do.
-        pass_radius: an intermediate key node counts as passed within this distance, metres
-            (not in the article; see ``DWAPlanner.step``'s ``next_goal``).
-        safety_reference: where the distance of Eq. (24) is measured from: "body" (the body's
-            clearance, centre distance minus ``robot_radius``) or "centre" (the robot's centre,
-            the article's point robot on a grid, for which R = sqrt(2)/4 L). Admissibility
-            (Eq. 21) always uses the body.
-        admissibility: Va of Eq. (21). "whole": a rollout is admissible only if the body stays
-            clear over the whole forecast period (then dist = v T). "braking": Fox, Burgard
-            and Thrun's reading, dist = the free arc before the first contact, admissible when
-            the robot can still stop on that arc, even if holding the velocity for the whole
-            period would hit something: ``v <= sqrt(2 dist dec_v)`` in continuous time, and
-            ``v^2 / (2 dec_v) + v dt / 2 <= dist`` as applied (braking in steps of dt).
-            A body that already touches (clearance <= 0) may take arcs that get no closer.
-    """
-
-    improved: bool = False
-    v_min: float = 0.0
-    v_max: float = 1.0
-    omega_max: float = math.radians(20.0)
-    a_v: float = 0.2
-    a_w: float = math.radians(50.0)
-    dec_v: float | None = None
-    dec_w: float | None = None
-    v_res: float = 0.01
-    omega_res: float = math.radians(1.0)
-    dt: float = 0.1
-    predict_time: float = 3.0
-    sigma: float = 0.2
-    tau: float = 0.3
-    gamma: float = 0.2
-    epsilon: float = 0.2
-    safety_distance: float = 0.35
-    robot_radius: float = 0.0
-    pass_radius: float = 0.5
-    safety_reference: str = "body"
-    admissibility: str = "whole"
-
-    def __post_init__(self) -> None:
-        if self.dec_v is None:
-            object.__setattr__(self, "dec_v", self.a_v)
-        if self.dec_w is None:
-            object.__setattr__(self, "dec_w", self.a_w)
-        me = "DWAConfig"
-        check_bool(me, "improved", self.improved)
-        object.__setattr__(self, "improved", bool(self.improved))
-        for name, valid in (
-            ("admissibility", _ADMISSIBILITY),
-            ("safety_reference", _SAFETY_REFERENCES),
-        ):
-            if getattr(self, name) not in valid:
-                raise ValueError(
-                    f"{me}: {name} must be one of {valid}, got {getattr(self, name)!r}"
-                )
-        for f in dataclasses.fields(self):
-            if f.name in ("improved", "admissibility", "safety_reference"):
-                continue
-            value = getattr(self, f.name)
-            if f.name in _POSITIVE:
-                check_number(me, f.name, value, low=0.0, low_open=True)
-            elif f.name in _NON_NEGATIVE:
-                check_number(me, f.name, value, low=0.0)
-            else:
-                check_number(me, f.name, value)
-            object.__setattr__(self, f.name, float(value))
-        if self.v_min >= self.v_max:
-            raise ValueError(f"{me}: v_min ({self.v_min}) must be below v_max ({self.v_max})")
-        if self.predict_time < self.dt:
-            raise ValueError(
-                f"{me}: predict_time ({self.predict_time} s) must be >= dt ({self.dt} s)"
-            )
-        if self.sigma + self.tau + self.gamma + (self.epsilon if self.improved else 0.0) <= 0:
-            raise ValueError("DWAConfig: at least one evaluation weight must be > 0")
-        n_v = (self.a_v + self.dec_v) * self.dt / self.v_res + 2.0
-        n_w = (self.a_w + self.dec_w) * self.dt / self.omega_res + 2.0
-        if n_v * n_w > _MAX_ROLLOUTS:
-            raise ValueError(
-                f"DWAConfig: the dynamic window would hold about {int(n_v * n_w)} (v, omega)"
-                f" pairs (more than {_MAX_ROLLOUTS}); raise v_res or omega_res"
-            )
-
-    @property
-    def n_steps(self) -> int:
-        """Number of rollout steps: forecast period / time resolution, rounded."""
-        return max(1, int(round(self.predict_time / self.dt)))
-
-    @classmethod
-    def traditional(cls, **overrides: Any) -> DWAConfig:
-        """Traditional DWA (Eq. 23) with Table 2 values; keyword overrides as in ``from_dict``."""
-        return cls.from_dict({**overrides, "improved": False})
-
-    @classmethod
-    def improved_preset(cls, **overrides: Any) -> DWAConfig:
-        """Improved DWA (Eq. 26) with Table 2 values; keyword overrides as in ``from_dict``."""
-        return cls.from_dict({**overrides, "improved": True})
-
-    @classmethod
-    def from_dict(cls, values: Mapping[str, Any]) -> DWAConfig:
-        """Build from a mapping (e.g. parsed YAML); an unknown key is an error naming it.
-
-        Raises:
-            ValueError: for an unknown key (the message lists the valid ones) or a bad value.
-        """
-        valid = [f.name for f in dataclasses.fields(cls)]
-        unknown = sorted(set(values) - set(valid))
-        if unknown:
-            raise ValueError(f"DWAConfig: unknown key(s) {unknown}; valid keys are {valid}")
-        return cls(**dict(values))
-
-    @classmethod
-    def from_robot(cls, robot: Any, **overrides: Any) -> DWAConfig:
-        """Limits, time step and radius from a robot preset (``iacodwa_gym.robot.RobotPreset``
-        or anything with its attribute names), the rest from Table 2 or ``overrides``.
-
-        Reads ``v_max, omega_max, lin_acc, lin_dec, ang_acc, ang_dec, dt, radius`` and
-        ``v_min`` (raised to 0: this DWA drives forward only, as the article's).
-        """
-        names = ("v_max", "omega_max", "lin_acc", "lin_dec", "ang_acc", "ang_dec", "dt", "radius")
-        missing = [n for n in names if not hasattr(robot, n)]
-        if missing:
-            raise ValueError(f"DWAConfig.from_robot: robot lacks attribute(s) {missing}")
-        values = {
-            "v_min": max(0.0, float(getattr(robot, "v_min", 0.0))),
-            "v_max": robot.v_max,
-            "omega_max": robot.omega_max,
-            "a_v": robot.lin_acc,
-            "dec_v": robot.lin_dec,
-            "a_w": robot.ang_acc,
-            "dec_w": robot.ang_dec,
-            "dt": robot.dt,
-            "robot_radius": robot.radius,
-        }
-        return cls.from_dict({**values, **overrides})
-
-    def replace(self, **changes: Any) -> DWAConfig:
-        """A copy with some fields changed (validated, unknown keys rejected)."""
-        return self.from_dict({**dataclasses.asdict(self), **changes})
-
-
-# The presets are reachable as DWAConfig.traditional() and DWAConfig.improved(); the class
-# attribute ``improved`` is the dataclass field's default, so the preset is attached as a
-# descriptor that works on the class and gives the field's value on instances.
-class _ImprovedPreset:
-    """``DWAConfig.improved()`` on the class; the ``improved`` field's value on instances."""
-
-    def __get__(self, obj: DWAConfig | None, owner: type) -> Any:
-        if obj is None:
-            return owner.improved_preset
-        return obj.__dict__["improved"]
-
-
-# Non-data descriptor: an instance's own ``improved`` (set by __init__) takes precedence.
-DWAConfig.improved = _ImprovedPreset()  # type: ignore[assignment]
 
 
 # --------------------------------------------------------------------------- motion, window
@@ -283,17 +91,15 @@ def dynamic_window(velocity: Any, config: DWAConfig) -> tuple[float, float, floa
     """Vm intersected with Vd, Eqs. (19)-(20): ``(v_lo, v_hi, omega_lo, omega_hi)``.
 
     ``v_c - dec_v dt <= v <= v_c + a_v dt`` within ``[v_min, v_max]``, and likewise for omega
-    within ``[-omega_max, omega_max]``. Choice: if the current velocity lies so far outside Vm
-    that the intersection is empty, the window collapses onto the nearest limit (as
-    ``iacodwa_gym.robot.velocity_window`` does).
+    within ``[-omega_max, omega_max]``: :func:`iacodwa_gym.robot.window_limits` (the env's
+    Eq. (20)) with the config's limits. Choice: if the current velocity lies so far outside Vm
+    that the intersection is empty, the window collapses onto the nearest limit.
     """
-    vc, wc = _as_velocity(velocity)
-    dt = config.dt
-    v_lo = min(max(vc - config.dec_v * dt, config.v_min), config.v_max)
-    v_hi = max(min(vc + config.a_v * dt, config.v_max), config.v_min)
-    w_lo = min(max(wc - config.dec_w * dt, -config.omega_max), config.omega_max)
-    w_hi = max(min(wc + config.a_w * dt, config.omega_max), -config.omega_max)
-    return v_lo, v_hi, w_lo, w_hi
+    vc, wc = as_velocity(velocity)
+    c = config
+    return window_limits(
+        vc, wc, c.dt, c.v_min, c.v_max, c.omega_max, c.a_v, c.dec_v, c.a_w, c.dec_w
+    )
 
 
 def sample_window(window: tuple[float, float, float, float], config: DWAConfig) -> np.ndarray:
@@ -412,7 +218,7 @@ def _nearest_distance(q: np.ndarray, hits: np.ndarray) -> np.ndarray:
 def scan_to_world(points_robot: Any, pose: Any) -> np.ndarray:
     """Hit points from the robot frame (x forward, y left) to the world frame, (M, 2)."""
     p = _as_scan(points_robot)
-    x, y, th = _as_pose(pose)
+    x, y, th = as_pose(pose)
     c, s = math.cos(th), math.sin(th)
     return np.stack([x + c * p[:, 0] - s * p[:, 1], y + s * p[:, 0] + c * p[:, 1]], axis=-1)
 
@@ -488,11 +294,11 @@ def heading_term(
         next_goal: optional key node after ``goal``.
         pass_radius: metres.
     """
-    aim, _ = _aims(trajectories, _as_point(goal, "goal"), _opt_point(next_goal), pass_radius)
+    aim, _ = _aims(trajectories, as_point(goal, "goal"), _opt_point(next_goal), pass_radius)
     end = trajectories[:, -1, :]
     dx = aim[:, 0] - end[:, 0]
     dy = aim[:, 1] - end[:, 1]
-    err = np.abs(_wrap(np.arctan2(dy, dx) - end[:, 2]))
+    err = np.abs(wrap_angle(np.arctan2(dy, dx) - end[:, 2]))
     err = np.where(np.hypot(dx, dy) < 1e-9, 0.0, err)
     return math.pi - err
 
@@ -552,7 +358,7 @@ def key_node_term(
         next_key_node: optional key node after ``key_node``.
         pass_radius: metres.
     """
-    kp = _as_point(key_node, "key_node")
+    kp = as_point(key_node, "key_node")
     nxt = _opt_point(next_key_node)
     start = trajectories[0, 0, :2]
     d_se = float(np.hypot(*(kp - start)))
@@ -734,11 +540,11 @@ class DWAPlanner:
                 grid nor scan points are available.
         """
         cfg = self.config
-        pose_a = np.array(_as_pose(pose))
-        vel = _as_velocity(velocity)
-        g = _as_point(goal, "goal")
-        ng = None if next_goal is None else _as_point(next_goal, "next_goal")
-        n_kn = 2 if route is None else _as_route(route).shape[0]
+        pose_a = np.array(as_pose(pose))
+        vel = as_velocity(velocity)
+        g = as_point(goal, "goal")
+        ng = None if next_goal is None else as_point(next_goal, "next_goal")
+        n_kn = 2 if route is None else as_route(route).shape[0]
         if scan_points is None and self.grid is None:
             raise ValueError(
                 "DWAPlanner.step: no obstacles: give the planner a grid or pass scan_points"
@@ -836,129 +642,14 @@ def _fallback(
     if v_c > 1e-9 and v_lo > 0.0:
         w_des = w_c * v_lo / v_c
     else:
-        err = float(_wrap(math.atan2(goal[1] - pose[1], goal[0] - pose[0]) - pose[2]))
+        err = float(wrap_angle(math.atan2(goal[1] - pose[1], goal[0] - pose[0]) - pose[2]))
         w_des = float(np.clip(err / cfg.dt, -cfg.omega_max, cfg.omega_max))
     return float(v_lo), float(np.clip(w_des, w_lo, w_hi))
 
 
-# --------------------------------------------------------------------------- closed loop
-@dataclass(frozen=True)
-class ClosedLoopResult:
-    """Outcome of :func:`simulate`.
-
-    Attributes:
-        reached: the robot's centre came within ``goal_tolerance`` of the final goal.
-        collided: the body touched an obstacle (clearance <= 0 on the map).
-        poses: (T+1, 3) poses, the start first.
-        velocities: (T, 2) commands applied.
-        time_s: simulated time, s.
-        path_length: length of the driven path, metres.
-        fallback_steps: steps where no velocity was admissible.
-        key_node_index: index in the route of the last key node aimed at.
-    """
-
-    reached: bool
-    collided: bool
-    poses: np.ndarray
-    velocities: np.ndarray
-    time_s: float
-    path_length: float
-    fallback_steps: int
-    key_node_index: int
-
-
-def simulate(
-    planner: DWAPlanner,
-    start: Any,
-    goal: Any,
-    key_nodes: Any | None = None,
-    max_time: float = 120.0,
-    goal_tolerance: float = 0.05,
-    switch_radius: float | None = None,
-    initial_velocity: Any = (0.0, 0.0),
-) -> ClosedLoopResult:
-    """Drive a unicycle with the planner's own motion model (Eq. 18) until it reaches the goal.
-
-    The velocity command of each step is applied exactly (it lies in the dynamic window); the
-    map of ``planner.grid`` is the world. With ``key_nodes`` (start ... goal), the robot aims
-    at one key node after the other; it moves on to the next once within ``switch_radius``
-    (default: ``config.pass_radius``), and the IDWA gets n of Eq. (25).
-
-    Args:
-        planner: a planner with a grid.
-        start: start pose (x, y, theta).
-        goal: final goal (x, y).
-        key_nodes: optional (K, 2) key nodes, start and goal included.
-        max_time: time budget, s; the run stops (not reached) when it is spent.
-        goal_tolerance: arrival radius around the final goal, metres (Section 6.2: 0.05).
-        switch_radius: arrival radius around intermediate key nodes, metres.
-        initial_velocity: (v, omega) at the start.
-
-    Returns:
-        The closed-loop result; never raises for "not reached".
-    """
-    if planner.grid is None:
-        raise ValueError("simulate: the planner needs a grid (the simulated world)")
-    cfg = planner.config
-    pose = np.array(_as_pose(start))
-    g = _as_point(goal, "goal")
-    route = None if key_nodes is None else _as_route(key_nodes, "key_nodes")
-    targets = [g] if route is None else [np.asarray(p) for p in route[1:]]
-    if route is not None and np.hypot(*(targets[-1] - g)) > 1e-9:
-        raise ValueError("simulate: the last key node must be the goal")
-    radius = cfg.pass_radius if switch_radius is None else float(switch_radius)
-    vel = _as_velocity(initial_velocity)
-    poses = [pose.copy()]
-    cmds: list[tuple[float, float]] = []
-    idx = 0
-    fallbacks = 0
-    reached = collided = False
-    n_max = int(math.ceil(max_time / cfg.dt))
-    for _ in range(n_max):
-        while idx < len(targets) - 1 and np.hypot(*(pose[:2] - targets[idx])) <= radius:
-            idx += 1
-        nxt = targets[idx + 1] if idx + 1 < len(targets) else None
-        dec = planner.step(pose, vel, targets[idx], next_goal=nxt, route=route)
-        fallbacks += not dec.ok
-        vel = dec.command
-        new = motion(pose, vel[0], vel[1], cfg.dt)
-        new[2] = float(_wrap(new[2]))
-        cmds.append(vel)
-        if (
-            _segment_point_distance(pose[:2], new[:2], g) <= goal_tolerance
-            and idx == len(targets) - 1
-        ):
-            reached = True
-        pose = new
-        poses.append(pose.copy())
-        if reached:
-            break
-        if clearance_from_grid(planner.grid, pose[None, :2], cfg.robot_radius)[0] <= 0:
-            collided = True
-            break
-    p = np.array(poses)
-    length = float(np.hypot(*np.diff(p[:, :2], axis=0).T).sum()) if len(p) > 1 else 0.0
-    return ClosedLoopResult(
-        reached,
-        collided,
-        p,
-        np.array(cmds, dtype=float).reshape(-1, 2),
-        len(cmds) * cfg.dt,
-        length,
-        fallbacks,
-        idx + (route is not None),
-    )
-
-
-def _segment_point_distance(a: np.ndarray, b: np.ndarray, p: np.ndarray) -> float:
-    ab = b - a
-    den = float(ab @ ab)
-    t = 0.0 if den == 0 else float(np.clip((p - a) @ ab / den, 0.0, 1.0))
-    return float(np.hypot(*(a + t * ab - p)))
-
-
 # --------------------------------------------------------------------------- input checks
-def _wrap(a: Any) -> Any:
+def wrap_angle(a: Any) -> Any:
+    """Angles (radians) wrapped to [-pi, pi)."""
     return (np.asarray(a) + math.pi) % (2.0 * math.pi) - math.pi
 
 
@@ -969,7 +660,8 @@ def _floats(value: Any, what: str, expect: str) -> np.ndarray:
         raise ValueError(f"{what} must be {expect}, got {value!r}") from None
 
 
-def _as_pose(pose: Any) -> tuple[float, float, float]:
+def as_pose(pose: Any) -> tuple[float, float, float]:
+    """A pose (x, y, theta) as three floats; ValueError naming what is wrong."""
     expect = "three finite numbers (x, y, theta)"
     p = _floats(pose, "pose", expect)
     if p.shape != (3,) or not np.isfinite(p).all():
@@ -977,7 +669,8 @@ def _as_pose(pose: Any) -> tuple[float, float, float]:
     return float(p[0]), float(p[1]), float(p[2])
 
 
-def _as_velocity(velocity: Any) -> tuple[float, float]:
+def as_velocity(velocity: Any) -> tuple[float, float]:
+    """A velocity (v, omega) as two floats; ValueError naming what is wrong."""
     expect = "two finite numbers (v, omega)"
     p = _floats(velocity, "velocity", expect)
     if p.shape != (2,) or not np.isfinite(p).all():
@@ -985,7 +678,8 @@ def _as_velocity(velocity: Any) -> tuple[float, float]:
     return float(p[0]), float(p[1])
 
 
-def _as_point(point: Any, what: str) -> np.ndarray:
+def as_point(point: Any, what: str) -> np.ndarray:
+    """A point (x, y) as a float array; ValueError naming ``what`` is wrong."""
     expect = "two finite numbers (x, y)"
     p = _floats(point, what, expect)
     if p.shape != (2,) or not np.isfinite(p).all():
@@ -994,7 +688,7 @@ def _as_point(point: Any, what: str) -> np.ndarray:
 
 
 def _opt_point(point: Any | None) -> np.ndarray | None:
-    return None if point is None else _as_point(point, "next_goal")
+    return None if point is None else as_point(point, "next_goal")
 
 
 def _as_scan(points: Any) -> np.ndarray:
@@ -1008,7 +702,8 @@ def _as_scan(points: Any) -> np.ndarray:
     return p
 
 
-def _as_route(route: Any, what: str = "route") -> np.ndarray:
+def as_route(route: Any, what: str = "route") -> np.ndarray:
+    """A route of (K >= 2, 2) key nodes as a float array; ValueError naming ``what``."""
     p = _floats(route, what, "a (K, 2) array of key nodes")
     if p.ndim != 2 or p.shape[1] != 2 or p.shape[0] < 2 or not np.isfinite(p).all():
         raise ValueError(

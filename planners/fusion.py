@@ -56,15 +56,21 @@ from typing import Any
 import numpy as np
 
 from iacodwa_gym.maps import OccupancyGrid
-from iacodwa_gym.validation import check_bool, check_number
+from iacodwa_gym.validation import ConfigError, check_bool, check_number, reject_unknown
 from planners.dwa import DWAConfig, DWAPlanner
-from planners.policies import Policy
+from planners.policy import Policy
+from planners.registry import make_planner
+from planners.route import (
+    RIDGE_GRADIENT,
+    clear_route,
+    distance_gradient,
+    polyline_corners,
+    segment_clearance,
+)
 
 _HORIZONS = ("fixed", "adaptive")
 _ADVANCES = ("radius", "sight")
-_SAMPLE_STEP = 0.05  # metres between clearance samples along a route segment
 _BACK_OFF = 0.2  # metres: how far up the distance field a backing-off sub-goal lies
-_RIDGE_GRADIENT = 0.2  # below this gradient norm the distance field has no clear way up
 
 
 @dataclass(frozen=True)
@@ -153,10 +159,9 @@ class FusionConfig:
             ("safety_reference", ("body", "centre")),
         )
         for name, valid in choices:
-            if getattr(self, name) not in valid:
-                raise ValueError(f"{me}.{name} must be one of {valid}, got {getattr(self, name)!r}")
+            reject_unknown(me, [getattr(self, name)], valid, what=name)
         for name in ("improved_dwa", "turn_eval", "switch_needs_sight"):
-            check_bool(me, name, getattr(self, name))
+            check_bool(me, name, getattr(self, name), error=ConfigError)
         for name in (
             "switch_radius",
             "stuck_time",
@@ -164,36 +169,48 @@ class FusionConfig:
             "sight_radius",
             "min_eval_time",
         ):
-            check_number(me, name, getattr(self, name), low=0.0, low_open=True)
+            check_number(me, name, getattr(self, name), low=0.0, low_open=True, error=ConfigError)
         check_number(
-            me, "corner_turn_rate", self.corner_turn_rate, low=0.0, high=1.0, low_open=True
+            me,
+            "corner_turn_rate",
+            self.corner_turn_rate,
+            low=0.0,
+            high=1.0,
+            low_open=True,
+            error=ConfigError,
         )
         for name in ("route_clearance", "sight_clearance", "corner_tolerance", "body_margin"):
-            check_number(me, name, getattr(self, name), low=0.0)
+            check_number(me, name, getattr(self, name), low=0.0, error=ConfigError)
         for name in ("stuck_steps", "max_replans"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-                raise ValueError(f"{me}.{name} must be an integer >= 0, got {value!r}")
+                raise ConfigError(f"{me}.{name} must be an integer >= 0, got {value!r}")
         if self.turn_rate_cap is not None:
-            check_number(me, "turn_rate_cap", self.turn_rate_cap, low=0.0, low_open=True)
+            check_number(
+                me, "turn_rate_cap", self.turn_rate_cap, low=0.0, low_open=True, error=ConfigError
+            )
         if self.align_tolerance is not None:
             check_number(
-                me, "align_tolerance", self.align_tolerance, low=0.0, high=math.pi, low_open=True
+                me,
+                "align_tolerance",
+                self.align_tolerance,
+                low=0.0,
+                high=math.pi,
+                low_open=True,
+                error=ConfigError,
             )
-        dwa_fields = {f.name for f in dataclasses.fields(DWAConfig)} - {"improved"}
-        unknown = sorted(set(self.dwa_params) - dwa_fields)
-        if unknown:
-            raise ValueError(
-                f"{me}.dwa_params: unknown DWAConfig field(s) {unknown} (Eq. 23 or 26 is"
-                f" improved_dwa); valid: {sorted(dwa_fields)}"
+        if "improved" in self.dwa_params:
+            raise ConfigError(
+                f"{me}.dwa_params: 'improved' is no DWAConfig field here: Eq. 23 or 26 is"
+                " improved_dwa"
             )
+        dwa_fields = [f.name for f in dataclasses.fields(DWAConfig) if f.name != "improved"]
+        reject_unknown(f"{me}.dwa_params", self.dwa_params, dwa_fields, what="DWAConfig field")
         if self.planner is not None:
-            from planners.registry import make_planner
-
             try:  # an unknown planner name or parameter fails here, not at the first reset
                 make_planner(self.planner, **self.planner_params)
             except ValueError as err:
-                raise ValueError(f"{me}.planner: {err}") from None
+                raise ConfigError(f"{me}.planner: {err}") from None
 
 
 # The tracking refinements shared by every fusion preset (docs/DWA.md, "Fusion"); the presets
@@ -231,159 +248,9 @@ PRESETS: dict[str, FusionConfig] = {
 
 def make_fusion_policy(name: str, seed: int | None = None, **overrides: Any) -> FusionPolicy:
     """A fusion preset by name, with ``FusionConfig`` field overrides."""
-    try:
-        config = PRESETS[name]
-    except KeyError:
-        raise ValueError(f"unknown fusion preset {name!r}; valid: {', '.join(PRESETS)}") from None
-    valid = [f.name for f in dataclasses.fields(FusionConfig)]
-    unknown = sorted(set(overrides) - set(valid))
-    if unknown:
-        raise ValueError(f"{name}: unknown option(s) {unknown}; valid options: {valid}")
-    return FusionPolicy(dataclasses.replace(config, **overrides), seed=seed)
-
-
-def polyline_corners(path: np.ndarray) -> np.ndarray:
-    """The vertices of a polyline where its direction changes (ends included)."""
-    p = np.asarray(path, dtype=float)
-    if len(p) <= 2:
-        return p.copy()
-    d = np.diff(p, axis=0)
-    keep = np.ones(len(p), dtype=bool)
-    cross = d[:-1, 0] * d[1:, 1] - d[:-1, 1] * d[1:, 0]
-    dot = np.sum(d[:-1] * d[1:], axis=1)
-    keep[1:-1] = (np.abs(cross) > 1e-9) | (dot <= 0)
-    return p[keep]
-
-
-# --------------------------------------------------------------------------- route clearance
-def _gradient(grid: OccupancyGrid, p: np.ndarray, h: float = 0.02) -> np.ndarray:
-    """Central-difference gradient of the map's distance field at points (N, 2)."""
-    ex = np.array([h, 0.0])
-    ey = np.array([0.0, h])
-    f = grid.distance_field
-    gx = f(p + ex) - f(p - ex)
-    gy = f(p + ey) - f(p - ey)
-    return np.stack([gx, gy], axis=-1) / (2.0 * h)
-
-
-def segment_clearance(grid: OccupancyGrid, a: Any, b: Any) -> tuple[float, np.ndarray]:
-    """Smallest centre clearance along the segment a-b (sampled every 5 cm) and where."""
-    a = np.asarray(a, dtype=float)
-    b = np.asarray(b, dtype=float)
-    n = max(2, int(math.ceil(np.hypot(*(b - a)) / _SAMPLE_STEP)) + 1)
-    t = np.linspace(0.0, 1.0, n)[:, None]
-    pts = a + t * (b - a)
-    d = grid.distance_field(pts)
-    i = int(np.argmin(d))
-    return float(d[i]), pts[i]
-
-
-def clear_route(
-    grid: OccupancyGrid,
-    route: Any,
-    radius: float,
-    margin: float,
-    iters: int = 60,
-    step: float = 0.03,
-    piece: float = 1.0,
-    simplify_slack: float = 0.04,
-) -> np.ndarray:
-    """Key nodes moved so that a body of ``radius`` along the route clears obstacles by ``margin``.
-
-    A small elastic band with repulsion only. The segments between key nodes are sampled every
-    5 cm; every sample closer than ``radius + margin`` to an obstacle pulls the two ends of its
-    segment up the distance field, in proportion to its shortfall and to the ends' share of it
-    (linear interpolation weights). Each sweep moves every interior node by the weighted mean
-    pull, at most ``step`` metres, so a segment along a wall slides off it as a whole and a node
-    on an obstacle corner moves away from the corner. Where the target cannot be met (a passage
-    narrower than the body plus twice the margin) the pulls from both sides cancel near the
-    passage's centre line. The ends (start and goal) never move; a node whose move would break
-    the line of sight to a neighbour stays where it was. Segments are first split into pieces
-    of at most ``piece`` metres (so that a segment touching two obstacles can bend), and the
-    nodes the result does not need are dropped at the end (a shortcut may come up to
-    ``simplify_slack`` metres closer to obstacles than the target).
-    """
-    pts = np.array(route, dtype=float)
-    if len(pts) <= 2 or margin <= 0:
-        return pts.copy()
-    target = radius + margin
-    pts = _subdivide(pts, piece)
-    lengths = np.hypot(*np.diff(pts, axis=0).T)
-    counts = np.maximum(2, np.ceil(lengths / _SAMPLE_STEP).astype(int) + 1)
-    seg = np.repeat(np.arange(len(pts) - 1), counts)
-    t = np.concatenate([np.linspace(0.0, 1.0, c) for c in counts])[:, None]
-    fixed = np.zeros(len(pts), dtype=bool)
-    fixed[[0, -1]] = True
-    for _ in range(iters):
-        samples = (1.0 - t) * pts[seg] + t * pts[seg + 1]
-        short = target - grid.distance_field(samples)
-        bad = short > 1e-3
-        if not bad.any():
-            break
-        g = _gradient(grid, samples[bad])
-        gn = np.hypot(g[:, 0], g[:, 1])
-        ok = gn > _RIDGE_GRADIENT
-        pull = np.zeros((bad.sum(), 2))
-        pull[ok] = g[ok] / gn[ok, None] * short[bad][ok, None]
-        wa = 1.0 - t[bad, 0]
-        wb = t[bad, 0]
-        force = np.zeros_like(pts)
-        weight = np.zeros(len(pts))
-        k = seg[bad]
-        np.add.at(force, k, pull * wa[:, None])
-        np.add.at(force, k + 1, pull * wb[:, None])
-        np.add.at(weight, k, wa)
-        np.add.at(weight, k + 1, wb)
-        move = np.where(weight[:, None] > 1e-9, force / np.maximum(weight, 1e-9)[:, None], 0.0)
-        norm = np.hypot(move[:, 0], move[:, 1])
-        move *= (np.minimum(norm, step) / np.maximum(norm, 1e-12))[:, None]
-        move[fixed] = 0.0
-        if np.abs(move).max() < 1e-4:
-            break
-        new = pts + move
-        for i in np.flatnonzero(np.abs(move).sum(axis=1) > 0):
-            for scale in (0.5, 0.25, 0.0):  # shorter moves, then none, if sight breaks
-                if grid.line_of_sight(new[i - 1], new[i]) and grid.line_of_sight(
-                    new[i], new[i + 1]
-                ):
-                    break
-                new[i] = pts[i] + scale * move[i]
-        pts = new
-    return _simplify(grid, pts, target, simplify_slack)
-
-
-def _subdivide(pts: np.ndarray, piece: float) -> np.ndarray:
-    """Insert evenly spaced nodes so that no segment is longer than ``piece`` metres."""
-    out = [pts[0]]
-    for a, b in zip(pts[:-1], pts[1:]):
-        k = max(1, int(math.ceil(np.hypot(*(b - a)) / piece)))
-        out += [a + (b - a) * (j / k) for j in range(1, k + 1)]
-    return np.array(out)
-
-
-def _simplify(
-    grid: OccupancyGrid, pts: np.ndarray, target: float, slack: float = 0.0
-) -> np.ndarray:
-    """Drop nodes that the route does not need: from each kept node, jump to the furthest
-    node whose straight segment is in sight and no closer to obstacles than
-    ``min(target - slack, the band's own clearance over that stretch)``."""
-    clear = np.array([segment_clearance(grid, a, b)[0] for a, b in zip(pts[:-1], pts[1:])])
-    keep = [0]
-    i = 0
-    n = len(pts)
-    while i < n - 1:
-        j_best = i + 1
-        floor = clear[i]
-        for j in range(i + 2, n):
-            floor = min(floor, clear[j - 1])
-            need = min(target - slack, floor) - 1e-3
-            if not grid.line_of_sight(pts[i], pts[j]):
-                break
-            if segment_clearance(grid, pts[i], pts[j])[0] >= need:
-                j_best = j
-        keep.append(j_best)
-        i = j_best
-    return pts[keep]
+    reject_unknown("make_fusion_policy", [name], PRESETS, what="fusion preset")
+    reject_unknown(name, overrides, [f.name for f in dataclasses.fields(FusionConfig)], "option")
+    return FusionPolicy(dataclasses.replace(PRESETS[name], **overrides), seed=seed)
 
 
 def _wrap_angle(a: float) -> float:
@@ -442,8 +309,6 @@ class FusionPolicy(Policy):
         if self.config.planner is None:
             self.route = np.array([origin, self.goal])
             return
-        from planners.registry import make_planner
-
         seed = None if self.seed is None else int(self.seed) + 7919 * self.replans
         planner = make_planner(self.config.planner, seed=seed, **self.config.planner_params)
         result = None
@@ -598,9 +463,9 @@ class FusionPolicy(Policy):
             # closes in, and the robot froze facing it (BARN). On a ridge, none: stay put.
             r = self.dwa.config.robot_radius
             if float(self.grid.distance_field(pose[None, :2])[0]) <= r + 0.005:
-                g = _gradient(self.grid, pose[None, :2])[0]
+                g = distance_gradient(self.grid, pose[None, :2])[0]
                 n = float(np.hypot(*g))
-                goal = pose[:2] + _BACK_OFF * g / n if n > _RIDGE_GRADIENT else pose[:2].copy()
+                goal = pose[:2] + _BACK_OFF * g / n if n > RIDGE_GRADIENT else pose[:2].copy()
                 next_goal = None
                 backing_off = True
         # Turning on the spot gains no clearance, so not while backing off.

@@ -17,10 +17,10 @@ forbidden diagonal move.
 
 from __future__ import annotations
 
+import heapq
 import math
 import time
-from dataclasses import dataclass, fields
-from pathlib import Path
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -28,36 +28,15 @@ from numba import njit
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from iacodwa_gym.maps import (
-    NEIGHBOUR_COSTS,
-    NEIGHBOUR_OFFSETS,
-    OccupancyGrid,
-    neighbour_mask,
-    segment_free_uw,
-)
-from iacodwa_gym.metrics import count_turns, path_length
-from iacodwa_gym.validation import check_bool, check_number
-from planners.base import PlanResult, PlanStatus, validate_query
+from iacodwa_gym.maps import NEIGHBOUR_COSTS, OccupancyGrid, segment_free_uw
+from iacodwa_gym.validation import ConfigError, check_bool, check_number
+from planners.base import PlanResult, PlanStatus, failed_result, found_result, validate_query
+from planners.disc_path import disc_shortest_path
+from planners.grid import cell_of, cells_to_polyline, corner_vertices, neighbour_table
+from planners.key_nodes import key_nodes
 
 SQRT2 = math.sqrt(2.0)
 _EPS = 1e-9
-
-
-# --------------------------------------------------------------------- config helpers
-def config_dict(config: Any) -> dict[str, Any]:
-    """A planner config as a plain dict (JSON-ready)."""
-    return {f.name: getattr(config, f.name) for f in fields(config)}
-
-
-# --------------------------------------------------------------------- graph helpers
-def neighbour_table(cells: np.ndarray, corner_cutting: bool) -> np.ndarray:
-    """``nbr[n, k]``: flat index of the cell reached from flat cell ``n`` by move ``k``
-    (``NEIGHBOUR_OFFSETS[k]``), or -1 where the move is not allowed."""
-    h, w = cells.shape
-    mask = neighbour_mask(cells, corner_cutting).reshape(h * w, 8)
-    flat = np.arange(h * w, dtype=np.int64)[:, None]
-    step = NEIGHBOUR_OFFSETS[:, 0] * w + NEIGHBOUR_OFFSETS[:, 1]
-    return np.where(mask, flat + step[None, :], -1).astype(np.int64)
 
 
 @njit(cache=True)
@@ -194,71 +173,6 @@ def _trace(parent: np.ndarray, s: int, t: int) -> np.ndarray:
     return np.array(out[::-1], dtype=np.int64)
 
 
-# --------------------------------------------------------------------- results
-def cell_of(grid: OccupancyGrid, xy: Any) -> tuple[int, int]:
-    """(row, col) of the cell holding a world point inside the map's bounds; a point on the
-    top or right edge belongs to the first row / last column."""
-    r, c = (int(v) for v in grid.world_to_cell(xy))
-    return min(max(r, 0), grid.height - 1), min(max(c, 0), grid.width - 1)
-
-
-def cells_to_polyline(
-    grid: OccupancyGrid, cells_rc: np.ndarray, start: np.ndarray, goal: np.ndarray
-) -> np.ndarray:
-    """Centres of a cell path in metres, with the exact start and goal at its ends.
-
-    The exact start (goal) is prepended (appended) only where it differs from its cell's
-    centre, so the first and last segments stay inside one cell and cannot cut a corner.
-    """
-    pts = grid.cell_to_world(cells_rc) if len(cells_rc) else np.zeros((0, 2))
-
-    def differ(a: np.ndarray, b: np.ndarray) -> bool:
-        return bool(np.abs(a - b).max() > 1e-12)
-
-    parts = []
-    if len(pts) == 0 or differ(pts[0], start):
-        parts.append(start[None, :])
-    parts.append(pts)
-    if len(pts) == 0 or differ(pts[-1], goal):
-        parts.append(goal[None, :])
-    out = np.concatenate(parts, axis=0)
-    if len(out) == 2 and not differ(out[0], out[1]):
-        out = out[:1]
-    return out
-
-
-def found_result(
-    path: np.ndarray,
-    t0: float,
-    corner_cutting: bool,
-    grid_path: np.ndarray | None = None,
-    key_nodes: np.ndarray | None = None,
-    history: np.ndarray | None = None,
-    iterations_to_best: int = 0,
-    message: str = "",
-) -> PlanResult:
-    """A FOUND result with length and turns from ``iacodwa_gym.metrics``."""
-    return PlanResult(
-        PlanStatus.FOUND,
-        path=np.asarray(path, dtype=float),
-        length=path_length(path) if len(path) > 1 else 0.0,
-        turns=count_turns(path) if len(path) > 2 else 0,
-        grid_path=np.zeros((0, 2), dtype=np.int64) if grid_path is None else grid_path,
-        key_nodes=np.zeros((0, 2)) if key_nodes is None else key_nodes,
-        history=np.zeros(0) if history is None else history,
-        iterations_to_best=iterations_to_best,
-        time_s=time.perf_counter() - t0,
-        message=message or f"corner_cutting={corner_cutting}",
-        corner_cutting=corner_cutting,
-    )
-
-
-def failed_result(result: PlanResult, t0: float) -> PlanResult:
-    """Stamp the wall time on a failed result from :func:`~planners.base.validate_query`."""
-    result.time_s = time.perf_counter() - t0
-    return result
-
-
 # --------------------------------------------------------------------- A* and Theta*
 @dataclass(frozen=True)
 class GridSearchConfig:
@@ -273,8 +187,8 @@ class GridSearchConfig:
     key_nodes: bool = False
 
     def __post_init__(self) -> None:
-        check_bool(type(self).__name__, "corner_cutting", self.corner_cutting)
-        check_bool(type(self).__name__, "key_nodes", self.key_nodes)
+        check_bool(type(self).__name__, "corner_cutting", self.corner_cutting, error=ConfigError)
+        check_bool(type(self).__name__, "key_nodes", self.key_nodes, error=ConfigError)
 
 
 class _GridSearch:
@@ -290,8 +204,6 @@ class _GridSearch:
 
     def plan(self, grid: OccupancyGrid, start: Any, goal: Any) -> PlanResult:
         """Plan from ``start`` to ``goal`` (metres) on ``grid``."""
-        from planners.key_nodes import key_nodes
-
         t0 = time.perf_counter()
         cc = self.config.corner_cutting
         pts, failed = validate_query(grid, start, goal, corner_cutting=cc)
@@ -368,25 +280,8 @@ class VisibilityConfig:
     radius: float = 0.0
 
     def __post_init__(self) -> None:
-        check_bool(type(self).__name__, "corner_cutting", self.corner_cutting)
-        check_number(type(self).__name__, "radius", self.radius, low=0.0)
-
-
-def corner_vertices(cells: np.ndarray, corner_cutting: bool = False) -> np.ndarray:
-    """Grid vertices (u, w) where a shortest any-angle path can bend.
-
-    These are the convex corners of the obstacles: vertices with exactly one blocked cell among
-    the four around them (the map's outside counts as blocked); with corner cutting also the
-    vertices shared by exactly two diagonally opposite blocked cells.
-    """
-    p = np.pad(cells, 1, constant_values=True)
-    nw, ne, sw, se = p[:-1, :-1], p[:-1, 1:], p[1:, :-1], p[1:, 1:]
-    count = nw.astype(int) + ne + sw + se
-    keep = count == 1
-    if corner_cutting:
-        keep |= (count == 2) & ((nw & se) | (ne & sw))
-    kw, ku = np.nonzero(keep)  # vertex (ku, kw) sits at padded index [kw, ku]
-    return np.stack([ku, kw], axis=1).astype(float)
+        check_bool(type(self).__name__, "corner_cutting", self.corner_cutting, error=ConfigError)
+        check_number(type(self).__name__, "radius", self.radius, low=0.0, error=ConfigError)
 
 
 @njit(cache=True)
@@ -461,6 +356,48 @@ def fewest_bends(grid: OccupancyGrid, start: Any, goal: Any, corner_cutting: boo
     return int(hops) - 1 if np.isfinite(hops) else -1
 
 
+def turns_front(
+    grid: OccupancyGrid, start: Any, goal: Any, corner_cutting: bool, max_turns: int = 12
+) -> dict[int, float]:
+    """Trade-off between turns and length among the paths that bend at obstacle corners (the
+    taut paths an any-angle planner or IACO's key nodes return): for each number of turns k,
+    the shortest such path with exactly k bends of 10 degrees or more (the count_turns
+    threshold; count_turns also merges bends of one sign less than 0.3 m apart, which no two
+    corners or cell centres are on grids of 0.5 m cells or larger), if it is shorter than
+    every such path with fewer; the smallest key is the fewest turns of any such path. Exact
+    for these paths (a label-setting search over (node, previous node, turns) on the
+    visibility graph); a path that bends in open space could have fewer turns, so for paths
+    in general it is an upper bound on the fewest turns, not a proof."""
+    nodes, ii, jj, ww = visibility_graph(grid, start, goal, corner_cutting)
+    adj: dict[int, list[tuple[int, float]]] = {}
+    for a, b, w in zip(ii.tolist(), jj.tolist(), ww.tolist()):
+        adj.setdefault(a, []).append((b, w))
+        adj.setdefault(b, []).append((a, w))
+    threshold = math.radians(10.0)
+    front: dict[int, float] = {}
+    heap: list[tuple[float, int, int, int]] = [(0.0, 0, 0, -1)]
+    seen: set[tuple[int, int, int]] = set()
+    while heap:
+        d, k, v, prev = heapq.heappop(heap)
+        if (k, v, prev) in seen:
+            continue
+        seen.add((k, v, prev))
+        if v == 1:
+            if all(k < kk for kk in front):
+                front[k] = d * grid.resolution
+            continue
+        for w, length in adj.get(v, []):
+            if w == prev:
+                continue
+            kk = k
+            if prev >= 0:
+                a, b = nodes[v] - nodes[prev], nodes[w] - nodes[v]
+                kk += abs(math.atan2(a[0] * b[1] - a[1] * b[0], a @ b)) >= threshold
+            if kk <= max_turns and (kk, w, v) not in seen:
+                heapq.heappush(heap, (d + length, kk, w, v))
+    return dict(sorted(front.items()))
+
+
 class VisibilityGraph:
     """Exact any-angle shortest path: Dijkstra on the visibility graph of the start, the goal
     and the obstacles' convex corners (:func:`corner_vertices`), joined by exact line of sight.
@@ -511,8 +448,6 @@ class VisibilityGraph:
     def _plan_disc(
         self, grid: OccupancyGrid, s_pt: np.ndarray, g_pt: np.ndarray, t0: float
     ) -> PlanResult:
-        from planners.disc_path import disc_shortest_path
-
         cc = self.config.corner_cutting
         path, length, why = disc_shortest_path(grid, s_pt, g_pt, self.config.radius)
         if path is None:
@@ -521,50 +456,3 @@ class VisibilityGraph:
         result = found_result(path, t0, cc, key_nodes=path.copy())
         result.length = length  # arcs as arcs, not as the drawn chords
         return result
-
-
-# --------------------------------------------------------------------- Moving AI files
-@dataclass(frozen=True)
-class Scenario:
-    """One line of a Moving AI ``.scen`` file (cells: x = column, y = row from the top)."""
-
-    bucket: int
-    map_name: str
-    width: int
-    height: int
-    start_xy: tuple[int, int]
-    goal_xy: tuple[int, int]
-    optimal_length: float
-
-    def start_goal_m(self, grid: OccupancyGrid) -> tuple[tuple[float, float], tuple[float, float]]:
-        """Start and goal as world points (metres) at the centres of their cells on ``grid``."""
-        s = grid.cell_to_world((self.start_xy[1], self.start_xy[0]))
-        g = grid.cell_to_world((self.goal_xy[1], self.goal_xy[0]))
-        return (float(s[0]), float(s[1])), (float(g[0]), float(g[1]))
-
-
-def read_scen(path: str | Path) -> list[Scenario]:
-    """Parse a Moving AI scenario file (``version 1`` header, tab-separated lines).
-
-    Raises:
-        ValueError: naming the file and line of a malformed entry.
-    """
-    p = Path(path)
-    try:
-        lines = p.read_text().replace("\r", "").splitlines()
-    except OSError as err:
-        raise ValueError(f"cannot read scenario file {p}: {err}") from err
-    out = []
-    for no, line in enumerate(lines, start=1):
-        if not line.strip() or line.lower().startswith("version"):
-            continue
-        parts = line.split("\t") if "\t" in line else line.split()
-        if len(parts) != 9:
-            raise ValueError(f"{p}:{no}: expected 9 fields, got {len(parts)}: {line!r}")
-        try:
-            b, mw, mh, sx, sy, gx, gy = (int(parts[i]) for i in (0, 2, 3, 4, 5, 6, 7))
-            opt = float(parts[8])
-        except ValueError as err:
-            raise ValueError(f"{p}:{no}: malformed number in {line!r}") from err
-        out.append(Scenario(b, parts[1], mw, mh, (sx, sy), (gx, gy), opt))
-    return out

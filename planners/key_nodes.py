@@ -17,7 +17,7 @@ import numpy as np
 from numba import njit
 
 from iacodwa_gym.maps import OccupancyGrid, segment_free_uw
-from planners.grid_search import corner_vertices
+from planners.grid import corner_vertices
 
 
 def blocked_sums(cells: np.ndarray) -> np.ndarray:
@@ -198,7 +198,7 @@ def taut_path(
     article).
 
     Builds the visibility graph of the path's own points and the obstacles' convex corners
-    (:func:`planners.grid_search.corner_vertices`) lying on cells within ``margin`` cells of
+    (:func:`planners.grid.corner_vertices`) lying on cells within ``margin`` cells of
     the path, and returns its shortest path from the first to the last point. Key nodes through
     cell centres cannot bend exactly at an obstacle's corner; this moves the bends there.
 

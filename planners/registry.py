@@ -30,9 +30,9 @@ import dataclasses
 from collections.abc import Callable
 from typing import Any
 
-import numpy as np
-
-from planners.aco import ACOConfig, AntColonyPlanner
+from iacodwa_gym.validation import reject_unknown
+from planners.aco import ACOConfig
+from planners.aco_colony import AntColonyPlanner
 from planners.base import GlobalPlanner
 from planners.grid_search import (
     AStar,
@@ -114,8 +114,7 @@ def planner_names() -> list[str]:
 
 
 def _spec(name: str) -> PlannerSpec:
-    if name not in PLANNERS:
-        raise ValueError(f"unknown planner {name!r}; valid names: {', '.join(PLANNERS)}")
+    reject_unknown("make_planner", [name], PLANNERS, what="planner")
     return PLANNERS[name]
 
 
@@ -137,171 +136,13 @@ def make_planner(name: str, **params: Any) -> GlobalPlanner:
             accepted by every planner; deterministic ones ignore it.
 
     Raises:
-        ValueError: for an unknown name or parameter (listing the valid ones) or an invalid
-            value (naming the field).
+        ConfigError: for an unknown name or parameter (listing the valid ones) or an invalid
+            value (naming the field); a ValueError.
     """
     spec = _spec(name)
     valid = {f.name for f in dataclasses.fields(spec.config_cls)}
-    unknown = sorted(set(params) - valid - {"seed"})
-    if unknown:
-        raise ValueError(
-            f"planner {name!r}: unknown parameter(s) {', '.join(unknown)};"
-            f" valid: {', '.join(sorted(valid | {'seed'}))}"
-        )
+    reject_unknown(f"planner {name!r}", params, sorted(valid | {"seed"}), what="parameter")
     values = {**spec.preset, **params}
     if "seed" not in valid:
         values.pop("seed", None)
     return spec.factory(spec.config_cls(**values))
-
-
-# --------------------------------------------------------------------- experiments
-_METRICS = ("length", "turns", "iterations_to_best", "time_s")
-
-
-def run_trials(
-    name: str,
-    grid: Any,
-    start: Any,
-    goal: Any,
-    runs: int = 1,
-    seed: int = 0,
-    **params: Any,
-) -> dict[str, Any]:
-    """Plan ``runs`` times with seeds ``seed, seed + 1, ...``; a JSON-ready report.
-
-    Returns:
-        ``{"planner", "map", "start", "goal", "params", "runs": [{"seed", "status", "length",
-        "turns", "iterations_to_best", "time_s", "path", "key_nodes", "history"}, ...],
-        "summary"}`` (see :func:`summarize`); lengths in metres, times in seconds.
-    """
-    if isinstance(runs, bool) or not isinstance(runs, int) or runs < 1:
-        raise ValueError(f"runs must be a positive integer, got {runs!r}")
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
-    make_planner(name, **params)  # validate once, before any run
-    records = []
-    for i in range(runs):
-        planner = make_planner(name, **{**params, "seed": seed + i})
-        res = planner.plan(grid, start, goal)
-        records.append(
-            {
-                "seed": seed + i,
-                "status": res.status.value,
-                "length": float(res.length) if res.found else None,
-                "turns": int(res.turns) if res.found else None,
-                "iterations_to_best": int(res.iterations_to_best),
-                "time_s": float(res.time_s),
-                "path": np.asarray(res.path, dtype=float).tolist(),
-                "key_nodes": np.asarray(res.key_nodes, dtype=float).tolist(),
-                "history": [float(h) if np.isfinite(h) else None for h in res.history],
-                "message": res.message,
-            }
-        )
-    used = planner_params(name)
-    used.update(params)
-    used.pop("seed", None)
-    return {
-        "planner": name,
-        "map": getattr(grid, "name", ""),
-        "start": [float(v) for v in np.asarray(start, dtype=float)],
-        "goal": [float(v) for v in np.asarray(goal, dtype=float)],
-        "params": used,
-        "runs": records,
-        "summary": summarize(records),
-    }
-
-
-def summarize(records: list[dict[str, Any]]) -> dict[str, Any]:
-    """Best / worst / mean of length, turns, iterations to best and time over found runs.
-
-    "Best" is the smallest value, "worst" the largest (as in the article's Table 1).
-    """
-    found = [r for r in records if r["status"] == "found"]
-    out: dict[str, Any] = {"runs": len(records), "found": len(found)}
-    for key in _METRICS:
-        vals = np.array([r[key] for r in found], dtype=float)
-        out[key] = (
-            {"best": float(vals.min()), "worst": float(vals.max()), "mean": float(vals.mean())}
-            if len(vals)
-            else {"best": None, "worst": None, "mean": None}
-        )
-    return out
-
-
-def format_table(name: str, summary: dict[str, Any]) -> str:
-    """The article's Table 1 layout for one planner's summary."""
-    head = (
-        f"{'algorithm':<12} {'path length/m':^26} {'number of turns':^20}"
-        f" {'iterations to best':^20} {'computing time/s':^26}"
-    )
-    sub = f"{'':<12}" + "".join(
-        f" {'best':>{w}} {'worst':>{w}} {'mean':>{w}}" for w in (8, 6, 6, 8)
-    )
-
-    def cell(key: str, w: int, fmt: str) -> str:
-        s = summary[key]
-        return "".join(
-            f" {'-':>{w}}" if s[k] is None else f" {format(s[k], fmt):>{w}}"
-            for k in ("best", "worst", "mean")
-        )
-
-    row = (
-        f"{name:<12}"
-        + cell("length", 8, ".4f")
-        + cell("turns", 6, ".4g")
-        + cell("iterations_to_best", 6, ".4g")
-        + cell("time_s", 8, ".4f")
-    )
-    tail = f"found a path in {summary['found']} of {summary['runs']} runs"
-    return "\n".join([head, sub, row, tail])
-
-
-def run_scenarios(
-    name: str, grid: Any, scenarios: list[Any], seed: int = 0, **params: Any
-) -> dict[str, Any]:
-    """Plan every Moving AI scenario line; report the found / optimal length ratio per line.
-
-    The files' optimal lengths are 8-connected without corner cutting, on 1 m cells.
-    """
-    planner = make_planner(name, **{**params, "seed": seed})
-    lines = []
-    for i, sc in enumerate(scenarios):
-        if (sc.width, sc.height) != (grid.width, grid.height):
-            raise ValueError(
-                f"scenario line {i + 1} is for a {sc.width}x{sc.height} map,"
-                f" the map is {grid.width}x{grid.height}"
-            )
-        s, g = sc.start_goal_m(grid)
-        res = planner.plan(grid, s, g)
-        length = float(res.length) / grid.resolution if res.found else None
-        if length is None:
-            ratio = None
-        elif sc.optimal_length == 0:
-            ratio = 1.0 if length == 0 else None
-        else:
-            ratio = length / sc.optimal_length
-        lines.append(
-            {
-                "line": i + 1,
-                "start": list(sc.start_xy),
-                "goal": list(sc.goal_xy),
-                "optimal": sc.optimal_length,
-                "status": res.status.value,
-                "length": length,
-                "ratio": ratio,
-                "time_s": float(res.time_s),
-            }
-        )
-    ratios = np.array([r["ratio"] for r in lines if r["ratio"] is not None], dtype=float)
-    summary = {
-        "lines": len(lines),
-        "found": int(sum(r["status"] == "found" for r in lines)),
-        "ratio_mean": float(ratios.mean()) if len(ratios) else None,
-        "ratio_min": float(ratios.min()) if len(ratios) else None,
-        "ratio_max": float(ratios.max()) if len(ratios) else None,
-        "optimal_within_1e-6": int(np.sum(np.abs(ratios - 1.0) <= 1e-6)),
-    }
-    used = planner_params(name)
-    used.update(params)
-    used.pop("seed", None)
-    return {"planner": name, "map": grid.name, "params": used, "lines": lines, "summary": summary}

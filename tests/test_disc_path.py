@@ -9,8 +9,9 @@ import pytest
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from iacodwa_gym.generators import generate
+from iacodwa_bench.bench_fusion import references, with_ratios
 from iacodwa_gym.maps import OccupancyGrid
+from iacodwa_gym.maps.generators import generate
 from planners.base import PlanStatus
 from planners.registry import make_planner
 
@@ -133,19 +134,12 @@ def test_bad_radius_is_named():
 
 
 def test_bench_fusion_scores_against_both_references():
-    import importlib.util
-    from pathlib import Path
-
-    path = Path(__file__).resolve().parents[1] / "scripts" / "bench_fusion.py"
-    spec = importlib.util.spec_from_file_location("bench_fusion", path)
-    bench = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(bench)
     cells = np.zeros((6, 9), dtype=bool)
     cells[1:5, 4] = True
     grid = OccupancyGrid(cells, 1.0)
-    refs = bench.references(grid, (0.5, 3.0), (8.5, 3.0), 0.177)
+    refs = references(grid, (0.5, 3.0), (8.5, 3.0), 0.177)
     assert refs["reference"] == "visibility"
     assert refs["body_reference_length"] > refs["reference_length"] > 8.0
-    episode = bench.with_ratios({"path_length": 9.0, "to_goal_m": 0.2}, refs)
+    episode = with_ratios({"path_length": 9.0, "to_goal_m": 0.2}, refs)
     assert episode["length_ratio"] == pytest.approx(9.2 / refs["reference_length"])
     assert episode["body_length_ratio"] == pytest.approx(9.2 / refs["body_reference_length"])

@@ -1,16 +1,17 @@
-"""Tests of planners/dwa.py: each equation on hand-made cases, the planner, the closed loop."""
+"""Tests of planners/dwa.py: each equation on hand-made cases, the planner."""
 
 from __future__ import annotations
 
 import math
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from iacodwa_bench.speed import run_dwa
 from iacodwa_gym.maps import OccupancyGrid
+from iacodwa_gym.robot import window_limits
 from planners.dwa import (
     DWAConfig,
     DWAPlanner,
@@ -30,7 +31,6 @@ from planners.dwa import (
     rollout,
     sample_window,
     scan_to_world,
-    simulate,
     velocity_term,
 )
 
@@ -55,74 +55,6 @@ def straight(p0: tuple[float, float], theta: float, length: float, k: int = 10) 
     return np.stack(
         [p0[0] + s * math.cos(theta), p0[1] + s * math.sin(theta), np.full_like(s, theta)], -1
     )
-
-
-# --------------------------------------------------------------------------- config
-def test_defaults_are_table_2():
-    c = DWAConfig()
-    assert not c.improved
-    assert (c.v_max, c.a_v, c.v_res, c.dt, c.predict_time) == (1.0, 0.2, 0.01, 0.1, 3.0)
-    assert c.omega_max == pytest.approx(20 * DEG)
-    assert c.a_w == pytest.approx(50 * DEG)
-    assert c.omega_res == pytest.approx(1 * DEG)
-    assert (c.sigma, c.tau, c.gamma, c.epsilon, c.safety_distance) == (0.2, 0.3, 0.2, 0.2, 0.35)
-    assert c.dec_v == c.a_v and c.dec_w == c.a_w
-    assert c.n_steps == 30
-
-
-def test_presets():
-    assert DWAConfig.traditional().improved is False
-    imp = DWAConfig.improved()
-    assert imp.improved is True
-    assert imp == DWAConfig(improved=True)
-    assert DWAConfig.improved(epsilon=0.0).epsilon == 0.0
-    assert DWAConfig.traditional(v_max=0.7).v_max == 0.7
-
-
-@pytest.mark.parametrize(
-    ("kwargs", "word"),
-    [
-        ({"v_max": -1.0}, "v_max"),
-        ({"v_min": 1.0}, "v_min"),
-        ({"v_min": -0.1}, "v_min"),
-        ({"dt": 0.0}, "dt"),
-        ({"predict_time": 0.05}, "predict_time"),
-        ({"omega_res": float("nan")}, "omega_res"),
-        ({"sigma": 0, "tau": 0, "gamma": 0}, "weight"),
-        ({"v_res": 1e-7}, "window"),
-        ({"improved": "yes"}, "improved"),
-        ({"robot_radius": "0.2"}, "robot_radius"),
-    ],
-)
-def test_config_rejects_bad_values(kwargs, word):
-    with pytest.raises(ValueError, match=word):
-        DWAConfig(**kwargs)
-
-
-def test_unknown_key_is_named_with_the_valid_ones():
-    with pytest.raises(ValueError, match=r"vmax.*valid keys.*v_max"):
-        DWAConfig.from_dict({"vmax": 1.0})
-    with pytest.raises(ValueError, match="omega"):
-        DWAConfig().replace(omega=1.0)
-
-
-def test_from_robot_reads_limits_and_radius():
-    robot = SimpleNamespace(
-        v_min=-0.2,
-        v_max=0.7,
-        omega_max=math.pi,
-        lin_acc=0.3,
-        lin_dec=0.5,
-        ang_acc=3.5,
-        ang_dec=3.0,
-        dt=0.05,
-        radius=0.177,
-    )
-    c = DWAConfig.from_robot(robot, improved=True)
-    assert (c.v_min, c.v_max, c.a_v, c.dec_v, c.a_w, c.dec_w) == (0.0, 0.7, 0.3, 0.5, 3.5, 3.0)
-    assert (c.dt, c.robot_radius, c.improved) == (0.05, 0.177, True)
-    with pytest.raises(ValueError, match="radius"):
-        DWAConfig.from_robot(SimpleNamespace(v_max=1.0))
 
 
 # --------------------------------------------------------------------------- Eq. (18)
@@ -194,6 +126,15 @@ def test_window_respects_limits(v, w, v_max, w_max, a_v, dec_v, a_w):
         u = np.unique(s[:, col])
         if u.size > 1:
             assert np.diff(u).max() <= res + 1e-9
+
+
+def test_window_is_the_env_eq_20_with_the_config_limits():
+    cfg = DWAConfig(v_max=0.7, omega_max=1.0, a_v=0.5, dec_v=0.8, a_w=2.0, dec_w=3.0, dt=0.1)
+    for vel in ((0.0, 0.0), (0.3, -0.5), (0.7, 1.0), (2.0, -4.0)):
+        expect = window_limits(*vel, 0.1, 0.0, 0.7, 1.0, 0.5, 0.8, 2.0, 3.0)
+        assert dynamic_window(vel, cfg) == expect
+    # By hand: v in [0.3 - 0.08, 0.3 + 0.05], omega in [-0.5 - 0.3, -0.5 + 0.2].
+    assert dynamic_window((0.3, -0.5), cfg) == pytest.approx((0.22, 0.35, -0.8, -0.3))
 
 
 # --------------------------------------------------------------------------- Eq. (21)
@@ -445,161 +386,8 @@ def test_planner_needs_obstacles_and_right_types():
     assert DWAPlanner(DWAConfig()).step((5, 5, 0), (0.2, 0), (15, 5), scan_points=wall).ok
 
 
-# --------------------------------------------------------------------------- closed loop
-@pytest.mark.parametrize("improved", [False, True])
-def test_closed_loop_reaches_goal_in_open_space(improved):
-    planner = DWAPlanner(DWAConfig(improved=improved), open_grid())
-    r = simulate(planner, (2.5, 2.5, 0.0), (15.5, 12.5), max_time=60.0)
-    assert r.reached and not r.collided
-    assert r.fallback_steps == 0
-    assert np.hypot(*(r.poses[-1, :2] - (15.5, 12.5))) < 0.15
-    straight_line = math.hypot(13.0, 10.0)
-    assert straight_line <= r.path_length < 1.1 * straight_line
-    assert r.time_s < 40.0
-    v = r.velocities[:, 0]
-    assert v.max() <= 1.0 + 1e-12 and np.abs(np.diff(v)).max() <= 0.02 + 1e-9
-
-
-@pytest.mark.parametrize("improved", [False, True])
-def test_closed_loop_goes_around_one_obstacle(improved):
-    grid = grid_with([(8, 12, 7, 11)])  # 4 x 4 m block between start and goal
-    planner = DWAPlanner(DWAConfig(improved=improved), grid)
-    start, goal = (3.5, 8.2, 0.0), (16.5, 9.5)
-    r = simulate(planner, start, goal, max_time=60.0)
-    assert r.reached and not r.collided
-    c = clearance_from_grid(grid, r.poses[:, :2])
-    assert c.min() > 0.0
-    # It went around: some pose is beside the block, not through it.
-    beside = (r.poses[:, 0] > 8.0) & (r.poses[:, 0] < 12.0)
-    assert beside.any() and ((r.poses[beside, 1] < 7.0) | (r.poses[beside, 1] > 11.0)).all()
-
-
-def test_closed_loop_is_deterministic():
-    grid = grid_with([(8, 12, 7, 11)])
-    runs = [
-        simulate(
-            DWAPlanner(DWAConfig.improved(), grid), (3.5, 8.2, 0.0), (16.5, 9.5), max_time=20.0
-        )
-        for _ in range(2)
-    ]
-    assert np.array_equal(runs[0].poses, runs[1].poses)
-
-
-def test_simulate_follows_key_nodes_through_a_doorway():
-    # A wall with a 2 m door: the key nodes lead through it; the IDWA passes without stopping.
-    grid = grid_with([(10, 11, 0, 8), (10, 11, 10, 20)])
-    planner = DWAPlanner(DWAConfig.improved(), grid)
-    nodes = np.array([(3.0, 15.0), (9.0, 9.0), (12.0, 9.0), (17.0, 3.0)])
-    r = simulate(planner, (3.0, 15.0, -math.pi / 4), nodes[-1], key_nodes=nodes, max_time=60.0)
-    assert r.reached and not r.collided
-    assert r.key_node_index == 3
-    crossing = np.flatnonzero(np.diff(np.sign(r.poses[:, 0] - 10.5)))
-    assert crossing.size == 1 and 8.0 < r.poses[crossing[0], 1] < 10.0
-    near_door = (r.poses[1:, 0] > 8.0) & (r.poses[1:, 0] < 13.0)
-    assert r.velocities[near_door, 0].min() > 0.5  # sweeps through the key nodes
-
-
-def test_simulate_reports_not_reached_within_budget():
-    planner = DWAPlanner(DWAConfig(), open_grid())
-    r = simulate(planner, (2.5, 2.5, 0.0), (15.5, 12.5), max_time=3.0)
-    assert not r.reached and not r.collided
-    assert r.time_s == pytest.approx(3.0)
-    with pytest.raises(ValueError, match="last key node"):
-        simulate(planner, (2.5, 2.5, 0.0), (15.5, 12.5), key_nodes=[(2.5, 2.5), (5.0, 5.0)])
-
-
-# --------------------------------------------------------------------------- the article's map
-# paper_env2_20x20 (maps/, a stand-in for the article's environment 2). Start (2.5, 0.5), 60 s.
-# Key nodes: those of A* with key-node shortening on this map (planners/grid_search.py),
-# written out so that these tests do not depend on the global planners.
-KEY_NODES = {
-    "detour": [(2.5, 0.5), (8.5, 3.5), (9.5, 6.5), (14.5, 6.5), (17.5, 11.5)],
-    "goal_near_obstacle": [(2.5, 0.5), (3.5, 6.5), (7.5, 12.5), (9.5, 12.5)],
-}
-HEADING_OFFSETS = (0.0, 2.0, -2.0)  # degrees: the outcomes hold for slightly other starts
-
-
-@pytest.fixture(scope="module")
-def env2() -> OccupancyGrid:
-    from iacodwa_gym.map_io import load_map
-
-    return load_map("paper_env2_20x20")
-
-
-def _run(grid, config, task, offset_deg, key_nodes=None, max_time=60.0):
-    start, goal = grid.meta.tasks[task]
-    aim = goal if key_nodes is None else key_nodes[1]
-    # The initial heading points at the goal, or at the first key node (Section 4.2).
-    theta = math.atan2(aim[1] - start[1], aim[0] - start[0]) + offset_deg * DEG
-    planner = DWAPlanner(config, grid)
-    return simulate(planner, (*start, theta), goal, key_nodes=key_nodes, max_time=max_time)
-
-
-def test_env2_tasks_are_as_in_the_article(env2):
-    assert env2.meta.tasks["detour"] == ((2.5, 0.5), (17.5, 11.5))
-    assert env2.meta.tasks["goal_near_obstacle"] == ((2.5, 0.5), (9.5, 12.5))
-    for nodes in KEY_NODES.values():  # the hand-copied key nodes see each other
-        for a, b in zip(nodes[:-1], nodes[1:]):
-            assert env2.line_of_sight(a, b)
-
-
-@pytest.mark.parametrize("offset", HEADING_OFFSETS)
-def test_env2_detour_traditional_fails_improved_reaches(env2, offset):
-    # Figure 3: the uncapped obstacle term keeps traditional DWA away from the blocks, along
-    # the bottom edge, into the pocket beside the wall: the goal is not reached.
-    goal = np.array(env2.meta.tasks["detour"][1])
-    trad = _run(env2, DWAConfig.traditional(), "detour", offset)
-    assert not trad.reached and not trad.collided
-    assert np.hypot(*(trad.poses[:, :2] - goal).T).min() > 8.0
-    assert trad.poses[:, 1].max() < 3.0  # it never left the bottom strip
-    # Figure 8: with Eq. (24) it goes through the free space among the blocks.
-    imp = _run(env2, DWAConfig.improved(), "detour", offset)
-    assert imp.reached and not imp.collided
-    assert imp.time_s < 45.0
-    first_past_wall = imp.poses[np.argmax(imp.poses[:, 0] > 10.5)]
-    assert 4.0 < first_past_wall[1] < 12.0  # between the blocks, not along the bottom
-
-
-@pytest.mark.parametrize("offset", HEADING_OFFSETS)
-def test_env2_goal_near_obstacle_traditional_wanders_idwa_reaches(env2, offset):
-    # Figure 4: traditional DWA comes near the goal below the block, then circles it.
-    goal = np.array(env2.meta.tasks["goal_near_obstacle"][1])
-    trad = _run(env2, DWAConfig.traditional(), "goal_near_obstacle", offset)
-    assert not trad.reached and not trad.collided
-    d = np.hypot(*(trad.poses[:, :2] - goal).T)
-    assert d.min() < 1.0
-    assert trad.path_length > 2.5 * math.hypot(7.0, 12.0)
-    # Figure 9: IDWA tracking the key nodes reaches it, on a path near the key-node path.
-    nodes = KEY_NODES["goal_near_obstacle"]
-    idwa = _run(env2, DWAConfig.improved(), "goal_near_obstacle", offset, key_nodes=nodes)
-    assert idwa.reached and not idwa.collided
-    route = float(np.hypot(*np.diff(np.array(nodes), axis=0).T).sum())
-    assert idwa.path_length < 1.05 * route
-    assert idwa.time_s < 35.0
-
-
-@pytest.mark.parametrize("offset", HEADING_OFFSETS)
-def test_env2_key_node_term_speeds_up_tracking(env2, offset):
-    # Same key nodes, Eq. (26) with and without its sgdist term (epsilon = 0.2 vs 0).
-    nodes = KEY_NODES["goal_near_obstacle"]
-    with_sg = _run(env2, DWAConfig.improved(), "goal_near_obstacle", offset, key_nodes=nodes)
-    without = _run(
-        env2, DWAConfig.improved(epsilon=0.0), "goal_near_obstacle", offset, key_nodes=nodes
-    )
-    assert with_sg.reached and without.reached
-    assert with_sg.time_s < 0.7 * without.time_s
-    assert with_sg.path_length < 0.8 * without.path_length
-
-
-def test_bench_script_reports_both_windows():
-    import importlib.util
-    from pathlib import Path
-
-    path = Path(__file__).resolve().parents[1] / "scripts" / "bench_dwa.py"
-    spec = importlib.util.spec_from_file_location("bench_dwa", path)
-    bench = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(bench)
-    out = bench.run(quick=True)
+def test_bench_reports_both_windows():
+    out = run_dwa(quick=True)
     cases = out["cases"]
     assert set(cases) == {"paper/map", "paper/scan", "rollouts_320/map", "rollouts_320/scan"}
     assert cases["paper/map"]["rollouts"] == 55

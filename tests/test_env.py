@@ -16,17 +16,13 @@ import numpy as np
 import pytest
 
 import iacodwa_gym  # noqa: F401  (registers IndoorAGV-v0)
-from iacodwa_gym.env import (
-    ConfigError,
-    EnvConfig,
-    IndoorAGVEnv,
-    build_static_geometry,
-    geodesic_field,
-    merge_rectangles,
-    point_clearance,
-)
+from iacodwa_gym.config import EnvConfig
+from iacodwa_gym.env import IndoorAGVEnv
 from iacodwa_gym.maps import MapMeta, OccupancyGrid
+from iacodwa_gym.maps.geodesic import geodesic_field, point_clearance
+from iacodwa_gym.physics import build_static_geometry, merge_rectangles
 from iacodwa_gym.robot import PAPER, QBOT2E, next_velocity
+from iacodwa_gym.validation import ConfigError
 
 
 def open_map(h: int = 10, w: int = 10, res: float = 1.0, **meta) -> OccupancyGrid:
@@ -516,7 +512,7 @@ def test_bad_start_goal_and_options_are_clear_errors():
     with pytest.raises(ConfigError, match="not connected"):
         env.reset(seed=0)
     env = IndoorAGVEnv(map=wall_map())
-    with pytest.raises(ConfigError, match="valid options: map, start, goal"):
+    with pytest.raises(ConfigError, match="unknown reset option .goall.*valid: map, start, goal"):
         env.reset(seed=0, options={"goall": (1, 1)})
 
 

@@ -2,13 +2,10 @@
 
 import csv
 import json
-import sys
-from pathlib import Path
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
-import evaluate  # noqa: E402
+from iacodwa_bench.commands import evaluate
 
 SMALL = ["--map", "rectangles", "--episodes", "2", "--no-progress"]
 
@@ -204,7 +201,7 @@ def test_bad_env_keyword_is_named(capsys):
 
 
 def test_summarise_best_is_the_min_or_the_max_by_metric():
-    from planners.evaluation import summarise
+    from iacodwa_bench.summary import summarise
 
     base = {"policy": "p", "collision": False, "reason": "goal"}
     eps = [

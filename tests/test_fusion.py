@@ -4,11 +4,14 @@ import numpy as np
 import pytest
 
 import iacodwa_gym  # noqa: F401
+from iacodwa_bench.commands.sweep_fusion import main as sweep_main
+from iacodwa_bench.evaluation import EpisodeSpec, run_episode
+from iacodwa_bench.sweep import cases as sweep_cases
 from iacodwa_gym.maps import OccupancyGrid
 from iacodwa_gym.robot import get_preset
-from planners.evaluation import EpisodeSpec, run_episode
-from planners.fusion import FusionConfig, make_fusion_policy, polyline_corners
+from planners.fusion import PRESETS, FusionConfig, make_fusion_policy
 from planners.policies import make_policy
+from planners.registry import make_planner
 
 
 def open_room(n=12, wall=None):
@@ -32,16 +35,10 @@ def planner_info(grid, start, goal, pose=None, velocity=(0.0, 0.0)):
     }
 
 
-def test_polyline_corners_keeps_only_direction_changes():
-    path = np.array([[0, 0], [1, 0], [2, 0], [2, 1], [2, 2], [3, 3]], float)
-    assert np.array_equal(polyline_corners(path), [[0, 0], [2, 0], [2, 2], [3, 3]])
-    assert np.array_equal(polyline_corners(path[:2]), path[:2])
-
-
 def test_unknown_preset_and_option_are_named():
     with pytest.raises(ValueError, match="unknown fusion preset 'x'"):
         make_fusion_policy("x")
-    with pytest.raises(ValueError, match=r"unknown option\(s\) \['bogus'\]"):
+    with pytest.raises(ValueError, match=r"unknown option 'bogus'.*valid: .*switch_radius"):
         make_fusion_policy("iacodwa", bogus=1)
     with pytest.raises(ValueError, match="switch_radius"):
         FusionConfig(switch_radius=-1.0)
@@ -212,11 +209,13 @@ def test_new_options_are_validated():
 
 
 def test_planner_dwa_params_and_types_are_checked_at_construction():
-    with pytest.raises(ValueError, match="FusionConfig.planner: unknown planner 'nope'"):
+    with pytest.raises(ValueError, match="FusionConfig.planner: .*unknown planner 'nope'"):
         FusionConfig(planner="nope")
-    with pytest.raises(ValueError, match=r"FusionConfig.planner: .*unknown parameter\(s\) Rr"):
+    with pytest.raises(ValueError, match=r"FusionConfig.planner: .*unknown parameter 'Rr'"):
         make_fusion_policy("iacodwa", planner_params={"Rr": 0.5})
-    with pytest.raises(ValueError, match=r"dwa_params: unknown DWAConfig field\(s\) \['v_maxx'\]"):
+    with pytest.raises(
+        ValueError, match=r"dwa_params: unknown DWAConfig field 'v_maxx'.*valid: .*v_max"
+    ):
         FusionConfig(dwa_params={"v_maxx": 1.0})
     with pytest.raises(ValueError, match="improved_dwa"):
         FusionConfig(dwa_params={"improved": True})
@@ -232,38 +231,9 @@ def test_planner_dwa_params_and_types_are_checked_at_construction():
 
 
 def test_iacodwa_uses_the_recommended_iaco_variant():
-    from planners.fusion import PRESETS
-
     assert PRESETS["iacodwa"].planner == "iaco-fusion"
     assert PRESETS["iacodwa"].planner_params == {"R": 0.5}
     assert PRESETS["acodwa"].planner == "aco" and not PRESETS["acodwa"].improved_dwa
-
-
-def test_clear_route_keeps_the_body_off_a_corner_and_a_wall():
-    # A route that touches the corner of a block at (6, 3) and then runs along its face y = 3.
-    grid = open_room(12, wall=(slice(0, 9), slice(6, 9)))  # block x in [6, 9], y in [3, 12]
-    route = np.array([[1.5, 10.5], [6.0, 3.0], [9.0, 3.0], [10.5, 10.5]])
-    radius, margin = 0.177, 0.1
-    from planners.fusion import clear_route, segment_clearance
-
-    before = [segment_clearance(grid, a, b)[0] for a, b in zip(route[:-1], route[1:])]
-    assert min(before) < 0.05
-    out = clear_route(grid, route, radius, margin)
-    assert np.allclose(out[0], route[0]) and np.allclose(out[-1], route[-1])
-    after = [segment_clearance(grid, a, b)[0] for a, b in zip(out[:-1], out[1:])]
-    assert min(after) >= radius + margin - 0.04 - 1e-3  # within the simplification slack
-    for a, b in zip(out[:-1], out[1:]):
-        assert grid.line_of_sight(a, b)
-    lengths = [np.hypot(*np.diff(p, axis=0).T).sum() for p in (route, out)]
-    assert lengths[0] <= lengths[1] <= lengths[0] + 1.0
-
-
-def test_clear_route_with_zero_margin_is_the_identity():
-    from planners.fusion import clear_route
-
-    grid = open_room(12, wall=(slice(0, 9), 6))
-    route = np.array([[1.5, 10.5], [6.0, 3.0], [10.5, 10.5]])
-    assert np.array_equal(clear_route(grid, route, 0.177, 0.0), route)
 
 
 def test_speed_limit_is_lower_before_sharper_turns_and_rises_with_distance():
@@ -366,11 +336,9 @@ def test_iacodwa_turns_less_than_acodwa(map_name):
 
 @pytest.mark.slow
 def test_iacodwa_length_close_to_the_exact_shortest_path_on_paper_50x50():
-    from planners.registry import make_planner
-
     ep = run_episode(EpisodeSpec("iacodwa", 0, {"map": "paper_50x50"}))
     grid_start, grid_goal = ep["start"], ep["goal"]
-    from iacodwa_gym.map_io import load_map
+    from iacodwa_gym.maps import load_map
 
     exact = make_planner("visibility").plan(load_map("paper_50x50"), grid_start, grid_goal)
     assert ep["reason"] == "goal"
@@ -458,20 +426,10 @@ def test_turning_on_the_spot_gives_up_when_the_heading_does_not_change():
     assert policy.replans == policy.config.max_replans
 
 
-def test_sweep_script_builds_its_suite_and_rejects_bad_settings():
-    import importlib.util
-    import subprocess
-    import sys
-    from pathlib import Path
-
-    path = Path(__file__).resolve().parents[1] / "scripts" / "sweep_fusion.py"
-    spec = importlib.util.spec_from_file_location("sweep_fusion", path)
-    sweep = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(sweep)
-    suite = sweep.cases({"corner_tolerance": 0.1})
+def test_sweep_builds_its_suite_and_rejects_bad_settings(capsys):
+    suite = sweep_cases({"corner_tolerance": 0.1})
     assert len(suite) == 7 * 3 + 10 + 2 * 2 * 20
     assert all(c[-1] == {"corner_tolerance": 0.1} for c in suite)
-    out = subprocess.run(
-        [sys.executable, str(path), "--set", "no_equals_sign"], capture_output=True, text=True
-    )
-    assert out.returncode == 2 and "KEY=VALUE" in out.stderr
+    with pytest.raises(SystemExit) as exit_info:
+        sweep_main(["--set", "no_equals_sign"])
+    assert exit_info.value.code == 2 and "KEY=VALUE" in capsys.readouterr().err

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from scipy import ndimage
 
-from iacodwa_gym import generators as G
 from iacodwa_gym.maps import MapError, OccupancyGrid
+from iacodwa_gym.maps import generators as G
 
 FAMILIES = sorted(G.GENERATORS)
 
@@ -66,9 +66,9 @@ def test_size_specs() -> None:
 
 def test_generate_rejects_typos_and_bad_arguments() -> None:
     rng = np.random.default_rng(0)
-    with pytest.raises(MapError, match="did you mean 'maze'.*valid families: caves"):
+    with pytest.raises(MapError, match="unknown map family .*did you mean 'maze'.*valid: caves"):
         G.generate("maez", rng)
-    with pytest.raises(MapError, match="unknown argument 'radius'; valid: size, resolution"):
+    with pytest.raises(MapError, match="unknown argument 'radius'.*valid: size, resolution"):
         G.generate("caves", rng, radius=0.2)
     with pytest.raises(TypeError, match="numpy.random.Generator"):
         G.generate("caves", 42)  # type: ignore[arg-type]

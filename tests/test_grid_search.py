@@ -1,4 +1,4 @@
-"""A*, Theta*, the visibility graph, line of sight, key nodes and the registry."""
+"""A*, Theta*, the visibility graph, line of sight, fewest bends and the turns front."""
 
 from __future__ import annotations
 
@@ -8,33 +8,23 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from iacodwa_gym.maps import NEIGHBOUR_COSTS, OccupancyGrid, load_map, segment_free_uw
+from iacodwa_gym.maps import NEIGHBOUR_COSTS, OccupancyGrid, load_map
+from iacodwa_gym.maps.io import read_scen
 from planners.base import PlanStatus
+from planners.grid import corner_vertices, neighbour_table
 from planners.grid_search import (
     AStar,
     GridSearchConfig,
     ThetaStar,
     VisibilityConfig,
     VisibilityGraph,
-    corner_vertices,
     fewest_bends,
-    neighbour_table,
-    read_scen,
+    turns_front,
 )
-from planners.key_nodes import (
-    _box_clear,
-    blocked_sums,
-    key_node_indices,
-    key_node_scan,
-    key_nodes,
-    taut_path,
-)
-from planners.registry import make_planner, planner_names, planner_params
+from planners.registry import make_planner
 
 SHARED = Path(__file__).resolve().parents[1].parent / "shared"
 ACO_MAP = SHARED / "benchmarks" / "aco" / "aco_classic_20x20.txt"
@@ -267,193 +257,34 @@ def test_one_cell_corridor(name):
     assert grid.polyline_free(res.path, False)
 
 
-# --------------------------------------------------------------------- key nodes
-@pytest.mark.parametrize("corner_cutting", [False, True])
-def test_key_nodes_never_cut_obstacles_and_never_lengthen(corner_cutting):
-    rng = np.random.default_rng(3)
-    cfg = GridSearchConfig(corner_cutting=corner_cutting)
-    for _ in range(30):
-        grid = random_grid(rng, 15, 15, 0.35)
-        res = AStar(cfg).plan(grid, centre(grid, 0, 0), centre(grid, 14, 14))
-        if not res.found:
-            continue
-        keys = key_nodes(grid, res.path, corner_cutting=corner_cutting)
-        idx = key_node_indices(grid, res.path, corner_cutting=corner_cutting)
-        assert np.array_equal(keys, res.path[idx])
-        assert idx[0] == 0 and idx[-1] == len(res.path) - 1 and (np.diff(idx) > 0).all()
-        assert grid.polyline_free(keys, corner_cutting)
-        if not corner_cutting:
-            # No key segment squeezes between diagonally touching blocked cells, which the
-            # plain exact test alone would allow.
-            assert grid.polyline_free(keys, False)
-        dense = np.concatenate(
-            [np.linspace(p, q, 50) for p, q in zip(keys[:-1], keys[1:], strict=True)]
-        )
-        inside = dense[~np.isclose(dense % 1.0, 0.0).any(axis=1)]  # off grid lines
-        assert not grid.is_blocked(inside).any()
-        length = np.hypot(*np.diff(keys, axis=0).T).sum()
-        assert length <= res.length + 1e-9
-        taut = taut_path(grid, keys, corner_cutting=corner_cutting)
-        assert grid.polyline_free(taut, corner_cutting)
-        assert np.hypot(*np.diff(taut, axis=0).T).sum() <= length + 1e-9
-
-
-def test_key_nodes_follow_the_paper_procedure():
-    grid = OccupancyGrid(np.zeros((5, 5), bool))
-    # An L-shaped path on an empty map collapses to its ends.
-    path = np.array([[0.5, 4.5], [1.5, 4.5], [2.5, 4.5], [2.5, 3.5], [2.5, 2.5]])
-    assert np.array_equal(key_nodes(grid, path), path[[0, 4]])
-    cells = np.zeros((5, 5), bool)
-    cells[1:, 1] = True  # wall below the top row at column 1
-    grid = OccupancyGrid(cells)
-    path = np.array(
-        [
-            [0.5, 0.5],
-            [0.5, 1.5],
-            [0.5, 2.5],
-            [0.5, 3.5],
-            [0.5, 4.5],
-            [1.5, 4.5],
-            [2.5, 4.5],
-            [2.5, 3.5],
-            [2.5, 2.5],
-            [2.5, 1.5],
-        ]
-    )
-    keys = key_nodes(grid, path)
-    # Sight from the start first breaks at (1.5, 4.5), so (0.5, 4.5) is a key node; from
-    # there it breaks at (2.5, 3.5), so (2.5, 4.5) is the next one.
-    assert keys.tolist() == [[0.5, 0.5], [0.5, 4.5], [2.5, 4.5], [2.5, 1.5]]
-    with pytest.raises(ValueError, match="shape"):
-        key_nodes(grid, np.zeros((3, 3)))
-
-
-# --------------------------------------------------------------------- registry
-def test_registry_names_params_and_errors():
-    names = planner_names()
-    for n in (
-        "astar",
-        "astar-key",
-        "theta",
-        "visibility",
-        "aco",
-        "iaco-exp1",
-        "iaco-exp2",
-        "iaco-exp3",
-        "iaco",
-    ):
-        assert n in names
-    assert planner_params("iaco")["R"] == 0.95
-    assert make_planner("iaco", R=0.5).config.R == 0.5
-    assert make_planner("astar", seed=3, corner_cutting=True).config.corner_cutting
-    with pytest.raises(ValueError, match="valid names: astar"):
-        make_planner("dijkstra")
-    with pytest.raises(ValueError, match="unknown parameter.*betta.*valid:.*beta"):
-        make_planner("aco", betta=3)
-    with pytest.raises(ValueError, match="corner_cutting"):
-        make_planner("theta", corner_cutting="yes")
-
-
-def _bench_planners():
-    import importlib.util
-    from pathlib import Path
-
-    path = Path(__file__).resolve().parents[1] / "scripts" / "bench_planners.py"
-    spec = importlib.util.spec_from_file_location("bench_planners", path)
-    bench = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(bench)
-    return bench
-
-
+# --------------------------------------------------------------------- bends and turns
 def test_turns_front_trades_turns_for_length():
-    bench = _bench_planners()
     cells = np.zeros((6, 9), dtype=bool)
     cells[1:5, 4] = True  # a wall with gaps above and below
     grid = OccupancyGrid(cells, 1.0)
     s, g = (0.5, 3.0), (8.5, 3.0)
-    assert bench.turns_front(OccupancyGrid(np.zeros((6, 9), bool), 1.0), s, g, False) == {
+    assert turns_front(OccupancyGrid(np.zeros((6, 9), bool), 1.0), s, g, False) == {
         0: pytest.approx(8.0)
     }
-    front = bench.turns_front(grid, s, g, False)
+    front = turns_front(grid, s, g, False)
     # Around the wall's end: the shortest path bends at both corners of it (2 turns); no
     # corner-bending path has fewer.
     exact = make_planner("visibility").plan(grid, s, g)
     assert min(front) == 2 and front[2] == pytest.approx(exact.length)
     cells[5, 4] = True  # only the top gap is left, and a post that forces a longer route
     cells[0, 2] = True
-    front = bench.turns_front(OccupancyGrid(cells, 1.0), s, g, False)
+    front = turns_front(OccupancyGrid(cells, 1.0), s, g, False)
     lengths = [front[k] for k in sorted(front)]
     assert all(a > b for a, b in zip(lengths, lengths[1:]))  # more turns only if shorter
 
 
 def test_fewest_bends_counts_segments_at_any_length():
-    bench = _bench_planners()
     s, g = (0.5, 3.0), (8.5, 3.0)
     assert fewest_bends(OccupancyGrid(np.zeros((6, 9), bool), 1.0), s, g, False) == 0
     cells = np.zeros((6, 9), dtype=bool)
     cells[1:5, 4] = True  # a wall with gaps above and below
     # One bend above the wall's end, in open space; a path bending at corners needs two.
     assert fewest_bends(OccupancyGrid(cells, 1.0), s, g, False) == 1
-    assert min(bench.turns_front(OccupancyGrid(cells, 1.0), s, g, False)) == 2
+    assert min(turns_front(OccupancyGrid(cells, 1.0), s, g, False)) == 2
     cells[:, 4] = True  # closed
     assert fewest_bends(OccupancyGrid(cells, 1.0), s, g, False) == -1
-
-
-def test_scenario_check_reports_a_wrong_optimum_and_reads_every_line(tmp_path):
-    from iacodwa_gym.map_io import format_movingai
-
-    bench = _bench_planners()
-    cells = np.zeros((5, 7), dtype=bool)
-    cells[1:4, 3] = True
-    (tmp_path / "w.map").write_bytes(format_movingai(cells))
-    s2 = math.sqrt(2.0)
-    # Octile lengths around the wall: (0,2) -> (6,2) goes over the wall's top end or under
-    # its bottom end: 2 diagonals up, 2 straight, 2 diagonals down = 4 sqrt(2) + 2.
-    good = [(0, 0, 6, 0, 6.0), (0, 2, 6, 2, 4 * s2 + 2), (1, 1, 5, 3, 4 + 2 * s2)]
-    lines = ["version 1"] + [
-        f"0\tw.map\t7\t5\t{sx}\t{sy}\t{gx}\t{gy}\t{opt:.8f}" for sx, sy, gx, gy, opt in good
-    ]
-    (tmp_path / "good.scen").write_text("\n".join(lines) + "\n")
-    r = bench.check_scenarios(tmp_path / "w.map", tmp_path / "good.scen", 0)
-    assert r["lines"] == 3 and r["astar_exact"] and r["theta_longer_than_astar"] == 0
-    (tmp_path / "bad.scen").write_text("\n".join(lines[:2]) + "\n" + lines[2][:-10] + "9.0\n")
-    r = bench.check_scenarios(tmp_path / "w.map", tmp_path / "bad.scen", 0)
-    assert not r["astar_exact"] and r["astar_max_abs_error"] > 0.1
-    assert bench.check_scenarios(tmp_path / "w.map", tmp_path / "good.scen", 1)["lines"] == 1
-    for bad in (["--movingai-lines", "-1"], ["--workers", "0"]):
-        with pytest.raises(SystemExit) as exit_info:
-            bench.main(bad)
-        assert exit_info.value.code == 2
-
-
-def _scan_reference(cells, uw, corner_cutting):
-    """Section 3.2.4's scan with the exact test only (no box shortcut)."""
-    keep, s, i = [0], 0, 2
-    while i < len(uw):
-        if segment_free_uw(cells, *uw[s], *uw[i], corner_cutting):
-            i += 1
-            continue
-        s = i - 1
-        keep.append(s)
-        i = s + 2
-    return keep + [len(uw) - 1] if len(uw) > 1 else keep
-
-
-@settings(max_examples=150, deadline=None)
-@given(
-    st.integers(0, 2**32 - 1),
-    st.floats(0.0, 0.5),
-    st.booleans(),
-    st.lists(st.tuples(st.floats(0.0, 8.0), st.floats(0.0, 6.0)), min_size=2, max_size=12),
-)
-def test_key_node_scan_box_shortcut_changes_nothing(seed, density, cc, points):
-    cells = np.random.default_rng(seed).random((6, 8)) < density
-    sums = blocked_sums(cells)
-    uw = np.array(points, dtype=float)
-    centres = np.floor(np.minimum(uw, [7.99, 5.99])) + 0.5  # the ants' cell-centre paths
-    for pts in (uw, centres, np.vstack([centres, [[3.0, 2.0], [8.0, 6.0]]])):
-        pts = np.ascontiguousarray(pts)
-        assert list(key_node_scan(cells, sums, pts, cc)) == _scan_reference(cells, pts, cc)
-        for a, b in zip(pts[:-1], pts[1:]):  # the shortcut never calls a blocked segment free
-            if _box_clear(sums, *a, *b):
-                assert segment_free_uw(cells, *a, *b, cc)

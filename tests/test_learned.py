@@ -13,16 +13,12 @@ import pytest
 pytest.importorskip("stable_baselines3")
 
 import iacodwa_gym  # noqa: E402,F401  (registers IndoorAGV-v0)
-from planners.learned import (  # noqa: E402
-    EVAL_SEEDS,
-    TRAIN_SEEDS,
-    LearnedPolicy,
-    RandomMapEnv,
-    default_model_path,
-)
+from iacodwa_gym.wrappers import EVAL_SEEDS, TRAIN_SEEDS, RandomMapEnv  # noqa: E402
+from planners.learned import DEFAULT_MODEL_DIR, LearnedPolicy, default_model_path  # noqa: E402
 from planners.policies import make_policy  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
+MODELS = ROOT / "planners" / "models"
 
 
 def _real_observations(n: int = 20) -> list[np.ndarray]:
@@ -47,7 +43,7 @@ def _real_observations(n: int = 20) -> list[np.ndarray]:
 @pytest.mark.parametrize("algo", ["ppo", "sac"])
 def test_shipped_model_loads_and_acts(algo):
     path = default_model_path(algo)
-    assert path == ROOT / "models" / algo / "best_model.zip"
+    assert path == MODELS / algo / "best_model.zip" == DEFAULT_MODEL_DIR / algo / "best_model.zip"
     assert path.is_file(), f"shipped model missing: {path}"
     policy = make_policy(algo, seed=0)
     assert isinstance(policy, LearnedPolicy) and policy.path == path
@@ -66,14 +62,14 @@ def test_shipped_model_loads_and_acts(algo):
 
 def test_shipped_model_files_are_small_and_documented():
     for algo in ("ppo", "sac"):
-        folder = ROOT / "models" / algo
+        folder = MODELS / algo
         assert (folder / "best_model.zip").stat().st_size < 3_000_000  # PPO [256, 256]: 2.1 MB
         for name in ("config.yml", "args.json", "learning_curve.csv", "learning_curve.png"):
             assert (folder / name).is_file(), folder / name
 
 
 def test_shipped_ppo_plays_an_episode_through_the_evaluation_loop():
-    from planners.evaluation import EpisodeSpec, run_episode
+    from iacodwa_bench.evaluation import EpisodeSpec, run_episode
 
     ep = run_episode(EpisodeSpec("ppo", 0, {"map": "caves", "map_size": 20}))
     assert ep["policy"] == "ppo"
@@ -98,15 +94,15 @@ def test_unknown_algo():
 
 
 def test_run_directory_resolves_to_best_model():
-    policy = LearnedPolicy("ppo", model=ROOT / "models" / "ppo")
+    policy = LearnedPolicy("ppo", model=MODELS / "ppo")
     assert policy.path.name == "best_model.zip"
     assert policy._model is None  # lazy: nothing loaded yet
 
 
 def test_no_torch_on_plain_imports():
     code = (
-        "import sys, iacodwa_gym, planners, planners.policies, planners.evaluation, "
-        "planners.learned\n"
+        "import sys, iacodwa_gym, planners, planners.policies, planners.learned, "
+        "iacodwa_bench.evaluation, iacodwa_bench.training, iacodwa_bench.reproduce.report\n"
         "bad = [m for m in ('torch', 'stable_baselines3') if m in sys.modules]\n"
         "assert not bad, bad"
     )

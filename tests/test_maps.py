@@ -17,18 +17,19 @@ from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 from PIL import Image
 
-from iacodwa_gym import map_io
 from iacodwa_gym.maps import (
     NEIGHBOUR_OFFSETS,
     SHIPPED_MAPS_DIR,
     MapError,
     MapMeta,
     OccupancyGrid,
+    formats,
     list_maps,
     load_map,
     neighbour_mask,
     save_map,
 )
+from iacodwa_gym.maps import io as map_io
 
 REPO = Path(__file__).resolve().parents[1]
 SHARED = REPO.parent / "shared"
@@ -432,7 +433,7 @@ def test_ros_yaml_trinary_unknown_negate_and_origin(scratch: Path) -> None:
 
 def test_ros_yaml_with_p5_png_raw_and_scale(scratch: Path) -> None:
     pixels = np.array([[0, 254], [205, 254]], np.uint8)
-    write(scratch / "ros2" / "a.pgm", map_io.format_pgm(pixels))
+    write(scratch / "ros2" / "a.pgm", formats.format_pgm(pixels))
     g = load_map(write(scratch / "ros2" / "a.yaml", ros_yaml("a.pgm", mode="trinary")))
     assert (g.cells == np.array([[1, 0], [1, 0]], bool)).all()
     # A relative image path is relative to the YAML; an absolute one works too.
@@ -455,7 +456,7 @@ def test_ros_yaml_with_p5_png_raw_and_scale(scratch: Path) -> None:
     g = load_map(write(scratch / "ros2" / "d2.yaml", ros_yaml("d.png", mode="trinary")))
     assert not g.cells.any()
     # raw: the value is an occupancy percentage (0 free, 100 occupied, >100 unknown).
-    write(scratch / "ros2" / "r.pgm", map_io.format_pgm(np.array([[0, 100, 255, 50]], np.uint8)))
+    write(scratch / "ros2" / "r.pgm", formats.format_pgm(np.array([[0, 100, 255, 50]], np.uint8)))
     g = load_map(write(scratch / "ros2" / "r.yaml", ros_yaml("r.pgm", mode="raw")))
     assert (g.cells == np.array([[0, 1, 1, 1]], bool)).all()
 
@@ -474,7 +475,7 @@ def test_png_with_damaged_image_data_is_rejected(scratch: Path) -> None:
 
 def test_image_alone_uses_ros_defaults(scratch: Path) -> None:
     g = load_map(
-        write(scratch / "alone.pgm", map_io.format_pgm(np.array([[0, 254, 205]]))), resolution=0.1
+        write(scratch / "alone.pgm", formats.format_pgm(np.array([[0, 254, 205]]))), resolution=0.1
     )
     assert (g.cells == np.array([[1, 0, 1]], bool)).all() and g.resolution == 0.1
     Image.fromarray(np.array([[254, 0]], np.uint8), "L").save(scratch / "alone.png")
@@ -578,7 +579,7 @@ def test_bad_files_raise_map_error_naming_file_and_problem(
     scratch: Path, name: str, data: bytes, message: str
 ) -> None:
     path = write(scratch / "bad" / name, data)
-    write(scratch / "bad" / "a.pgm", map_io.format_pgm(np.zeros((2, 2), np.uint8)))
+    write(scratch / "bad" / "a.pgm", formats.format_pgm(np.zeros((2, 2), np.uint8)))
     with pytest.raises(MapError, match=message) as err:
         load_map(path)
     assert name in str(err.value)
@@ -656,7 +657,7 @@ def test_bad_sidecars(scratch: Path, text: str, message: str) -> None:
 
 
 def test_ros_yaml_refuses_sidecar_placement(scratch: Path) -> None:
-    write(scratch / "rp" / "a.pgm", map_io.format_pgm(np.full((2, 2), 254, np.uint8)))
+    write(scratch / "rp" / "a.pgm", formats.format_pgm(np.full((2, 2), 254, np.uint8)))
     write(scratch / "rp" / "a.yaml", ros_yaml("a.pgm"))
     write(scratch / "rp" / "a.meta.yaml", "resolution: 1.0\n")
     with pytest.raises(MapError, match="only for formats that store none"):
@@ -761,9 +762,9 @@ def mutated(draw: st.DrawFn) -> tuple[str, bytes]:
     rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
     cells = rng.random((int(rng.integers(1, 7)), int(rng.integers(1, 7)))) < 0.4
     buf = {
-        ".map": map_io.format_movingai(cells),
-        ".txt": map_io.format_01(cells),
-        ".pgm": map_io.format_pgm(np.where(cells, 0, 254)),
+        ".map": formats.format_movingai(cells),
+        ".txt": formats.format_01(cells),
+        ".pgm": formats.format_pgm(np.where(cells, 0, 254)),
     }
     if fmt == ".npy":
         b = io.BytesIO()
@@ -794,7 +795,7 @@ def mutated(draw: st.DrawFn) -> tuple[str, bytes]:
 @given(case=mutated())
 def test_damaged_files_give_map_error_or_a_map(scratch: Path, case: tuple[str, bytes]) -> None:
     fmt, data = case
-    write(scratch / "mut" / "ok.pgm", map_io.format_pgm(np.full((2, 3), 254, np.uint8)))
+    write(scratch / "mut" / "ok.pgm", formats.format_pgm(np.full((2, 3), 254, np.uint8)))
     path = write(scratch / "mut" / f"m{fmt}", data)
     try:
         g = load_map(path)
@@ -859,7 +860,7 @@ def test_aco_classic_is_the_benchmark_matrix_with_its_task() -> None:
 
 
 def test_paper_env2_has_the_dwa_failure_mode_features() -> None:
-    from iacodwa_gym.generators import corridor_connected
+    from iacodwa_gym.maps.generators import corridor_connected
 
     g = load_map("paper_env2_20x20")
     m = g.meta
@@ -885,7 +886,8 @@ def test_paper_env2_has_the_dwa_failure_mode_features() -> None:
 
 
 def test_paper_50x50_is_reproducible_and_robot_sized() -> None:
-    from iacodwa_gym.generators import corridor_connected, paper_50x50_map
+    from iacodwa_gym.maps.generators import corridor_connected
+    from iacodwa_gym.maps.shipped import paper_50x50_map
 
     g = load_map("paper_50x50")
     assert g.shape == (50, 50)
@@ -896,7 +898,7 @@ def test_paper_50x50_is_reproducible_and_robot_sized() -> None:
 
 
 def test_indoor_lab_is_a_ros_map_reproducible_from_its_seed(tmp_path: Path) -> None:
-    from iacodwa_gym.generators import write_indoor_lab
+    from iacodwa_gym.maps.shipped import write_indoor_lab
 
     g = load_map("indoor_lab")
     assert g.resolution == 0.05 and g.origin == (0.0, 0.0)

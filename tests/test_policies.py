@@ -1,7 +1,12 @@
+"""The policy registry: planners.policies."""
+
 import numpy as np
 import pytest
 
-from planners.policies import POLICIES, Policy, RandomPolicy, make_policy
+from iacodwa_gym.validation import ConfigError
+from planners.fusion import FusionPolicy
+from planners.policies import POLICIES, make_policy
+from planners.policy import Policy
 
 
 def test_unknown_policy_lists_the_valid_ones():
@@ -36,20 +41,8 @@ def test_random_policy_is_seeded_and_valid():
     assert not np.array_equal(acts_a[0], acts_a[1])
 
 
-def test_predict_handles_a_batch_of_one_and_rejects_more():
-    policy = RandomPolicy(seed=0)
-    action, state = policy.predict(np.zeros((1, 10), dtype=np.float32), state="s")
-    assert action.shape == (1, 2) and state == "s"
-    with pytest.raises(ValueError, match="batch of 2"):
-        policy.predict(np.zeros((2, 10), dtype=np.float32))
-    action, _ = policy.predict({"scan": np.zeros((1, 8)), "goal": np.zeros((1, 3))})
-    assert action.shape == (1, 2)
-
-
-def test_base_policy_keeps_the_latest_info():
-    policy = Policy()
-    policy.reset(None, {"pose": (0, 0, 0), "grid": "g"})
-    policy.observe({"pose": (1, 0, 0)})
-    assert policy.info["pose"] == (1, 0, 0) and policy.info["grid"] == "g"
-    with pytest.raises(NotImplementedError):
-        policy.act(np.zeros(3))
+def test_registry_builds_policies_and_names_typos():
+    assert isinstance(make_policy("iacodwa", seed=0), FusionPolicy)
+    assert isinstance(make_policy("random", seed=0), Policy)
+    with pytest.raises(ConfigError, match="did you mean 'iacodwa'"):
+        make_policy("iacodwaa")

@@ -1,55 +1,42 @@
-"""scripts/reproduce_paper.py and planners/experiments.py: the quick run end to end, the BARN
+"""scripts/reproduce_paper.py and iacodwa_bench.reproduce: the quick run end to end, the BARN
 and Moving AI readers against the third-party data, and the helpers."""
 
 from __future__ import annotations
 
 import csv
 import dataclasses
-import importlib.util
 import json
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from planners.experiments import (
-    BARN_GOAL,
-    BARN_START,
-    DWA_VARIANTS,
-    FUSION_ROWS,
-    PAPER_CLAIMS,
-    TABLE1_ROWS,
-    ReproConfig,
-    _dwa_run,
+from iacodwa_bench.commands import reproduce_paper
+from iacodwa_bench.reproduce.numbers import PAPER_CLAIMS
+from iacodwa_bench.reproduce.quality import (
     _octile_length,
-    _stats,
     barn_quality,
     barn_score,
-    barn_world,
+    movingai_quality,
+)
+from iacodwa_bench.reproduce.report import (
+    ReproConfig,
     fill_doc_blocks,
     fill_docs_from_tables,
-    markdown_table,
-    movingai_quality,
     reproduce,
     speed_markdown,
 )
+from iacodwa_bench.reproduce.sec62 import DWA_VARIANTS, _dwa_run
+from iacodwa_bench.reproduce.table1 import TABLE1_ROWS
+from iacodwa_bench.reproduce.tables34 import FUSION_ROWS
+from iacodwa_bench.summary import markdown_table, stats
+from iacodwa_gym.maps.io import BARN_GOAL, BARN_START, barn_world
+from iacodwa_gym.metrics import path_length
 
 ROOT = Path(__file__).resolve().parents[1]
 SHARED = ROOT.parent / "shared"
 BARN = SHARED / "benchmarks" / "barn"
-
-
-def _load_script(name: str):
-    spec = importlib.util.spec_from_file_location(f"_script_{name}", ROOT / "scripts" / name)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module
-    spec.loader.exec_module(module)
-    return module
-
-
-reproduce_paper = _load_script("reproduce_paper.py")
 
 
 def _rows(path: Path) -> list[dict[str, str]]:
@@ -88,7 +75,8 @@ def test_quick_run_writes_every_table_and_figure(quick: Path) -> None:
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000, name
     doc = json.loads((quick / "results.json").read_text())
     assert doc["config"]["quick"] is True
-    # The speed part runs scripts/benchmark.py --quick; a failing suite is reported, not raised.
+    # The speed part runs the benchmarks of scripts/benchmark.py --quick; a failing suite is
+    # reported, not raised.
     if "skipped" in doc["speed"]:
         assert "benchmark.py" in doc["speed"]["skipped"]
     else:
@@ -206,7 +194,8 @@ def test_barn_score_follows_the_challenge_formula() -> None:
 @pytest.mark.skipif(not BARN.is_dir(), reason="shared/benchmarks/barn not beside the repo")
 @pytest.mark.parametrize("world", [0, 6, 294])
 def test_barn_world_matches_the_dataset(world: int) -> None:
-    grid, ref, ref_len = barn_world(BARN, world)
+    grid, ref = barn_world(BARN, world)
+    ref_len = path_length(ref)
     cells = np.load(BARN / "grid_files" / f"grid_{world}.npy").astype(bool)
     r, c = np.meshgrid(np.arange(30), np.arange(30), indexing="ij")
     centres = np.stack([0.15 * r.ravel() - 4.425, 0.15 * c.ravel() + 5.175], axis=1)
@@ -311,9 +300,13 @@ def test_results_json_keeps_parts_not_rerun(tmp_path: Path) -> None:
 
 def test_small_helpers() -> None:
     assert markdown_table(["x", "y"], [[1, "a"]]) == "| x | y |\n|---|---|\n| 1 | a |"
-    assert _stats([3.0, 1.0, float("nan"), 2.0]) == {"best": 1.0, "worst": 3.0, "mean": 2.0}
-    assert _stats([3.0, 1.0], larger_better=True)["best"] == 3.0
-    assert _stats([]) == {"best": None, "worst": None, "mean": None}
+    assert stats([3.0, 1.0, float("nan"), 2.0], finite_only=True) == {
+        "best": 1.0,
+        "worst": 3.0,
+        "mean": 2.0,
+    }
+    assert stats([3.0, 1.0], larger_better=True)["best"] == 3.0
+    assert stats([]) == {"best": None, "worst": None, "mean": None}
 
 
 @pytest.mark.parametrize(

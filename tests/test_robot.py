@@ -10,14 +10,15 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from iacodwa_gym.physics import GRAVITY, DiffDriveBody
 from iacodwa_gym.robot import (
-    GRAVITY,
     PAPER,
     PRESETS,
     QBOT2E,
-    DiffDriveBody,
     RobotConfigError,
     RobotPreset,
+    accelerate,
+    action_to_command,
     get_preset,
     next_velocity,
     rate_limit,
@@ -121,9 +122,9 @@ def test_get_preset_and_validation():
     assert get_preset() is QBOT2E and get_preset("paper") is PAPER
     custom = get_preset({"preset": "paper", "radius": 0.2})
     assert custom.radius == 0.2 and custom.v_max == PAPER.v_max and custom.name == "paper*"
-    with pytest.raises(RobotConfigError, match="valid presets: qbot2e, paper"):
+    with pytest.raises(RobotConfigError, match="unknown preset .*valid: qbot2e, paper"):
         get_preset("turtlebot")
-    with pytest.raises(RobotConfigError, match="unknown robot field.*radiu"):
+    with pytest.raises(RobotConfigError, match="unknown field .radiu.*valid: preset, name"):
         get_preset({"radiu": 0.2})
     with pytest.raises(RobotConfigError, match=r"radius must lie in \(0, inf\), got -1"):
         get_preset({"radius": -1.0})
@@ -191,3 +192,11 @@ def test_drive_follows_the_unicycle_model_eq_18():
     t = 400 * dt
     ex, ey = v / w * math.sin(w * t), v / w * (1 - math.cos(w * t))
     assert math.hypot(px - ex, py - ey) < 0.02
+
+
+def test_action_to_command_is_the_env_action_mapping():
+    assert action_to_command(QBOT2E, 1.0, -1.0) == (QBOT2E.v_max, -QBOT2E.omega_max)
+    assert action_to_command(QBOT2E, -3.0, 5.0) == (QBOT2E.v_min, QBOT2E.omega_max)
+    assert QBOT2E.action_to_command([0.2, 0.4]) == action_to_command(QBOT2E, 0.2, 0.4)
+    v, w = accelerate(QBOT2E, 0.0, 0.0, 0.7, -3.0, 0.1)
+    assert v == min(0.7, 0.3 * 0.1) and w == max(-3.0, -3.5 * 0.1)

@@ -130,7 +130,7 @@ def test_raycast_simple_cases():
 def test_raycast_agrees_with_pymunk_geometry():
     """The lidar sees the same walls as the physics: pymunk segment queries agree."""
     pymunk = pytest.importorskip("pymunk")
-    from iacodwa_gym.env import build_static_geometry
+    from iacodwa_gym.physics import build_static_geometry
 
     rng = np.random.default_rng(3)
     grid = random_grid(rng, 10, 13, 0.2, 0.5, (0.0, 0.0))

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -12,12 +11,9 @@ import yaml
 
 pytest.importorskip("stable_baselines3")
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "scripts"))
-
-import train as train_cli  # noqa: E402
-
-from planners.learned import (  # noqa: E402
+from iacodwa_bench.commands import train as train_cli  # noqa: E402
+from iacodwa_bench.training import (  # noqa: E402
+    DEFAULT_CONFIG_DIR,
     ConfigError,
     load_config,
     parse_config,
@@ -26,7 +22,7 @@ from planners.learned import (  # noqa: E402
 
 
 def _write_config(tmp_path: Path, algo: str, **changes) -> Path:
-    doc = yaml.safe_load((ROOT / "configs" / f"{algo}.yml").read_text())
+    doc = yaml.safe_load((DEFAULT_CONFIG_DIR / f"{algo}.yml").read_text())
     doc["IndoorAGV-v0"].update(changes)
     path = tmp_path / f"{algo}.yml"
     path.write_text(yaml.safe_dump(doc))
@@ -60,7 +56,7 @@ def test_missing_env_entry_in_config(tmp_path, capsys):
 
 
 def test_missing_required_key(tmp_path, capsys):
-    doc = yaml.safe_load((ROOT / "configs" / "sac.yml").read_text())
+    doc = yaml.safe_load((DEFAULT_CONFIG_DIR / "sac.yml").read_text())
     del doc["IndoorAGV-v0"]["policy"]
     path = tmp_path / "sac.yml"
     path.write_text(yaml.safe_dump(doc))
@@ -153,7 +149,7 @@ def test_bad_env_kwarg_exits_nonzero(capsys):
 def test_short_training_run_saves_loads_and_evaluates(tmp_path):
     """A few thousand PPO steps through the CLI, then the saved model plays through evaluate."""
     _env_or_skip()
-    from planners.evaluation import EpisodeSpec, evaluate
+    from iacodwa_bench.evaluation import EpisodeSpec, evaluate
     from planners.learned import LearnedPolicy
 
     cfg = _write_config(tmp_path, "ppo", n_steps=256, batch_size=128, n_epochs=2)
@@ -201,7 +197,7 @@ def test_same_seed_same_run(tmp_path):
     _env_or_skip()
     import torch
 
-    from planners.learned import train, with_overrides
+    from iacodwa_bench.training import train, with_overrides
 
     cfg = load_config("ppo", _write_config(tmp_path, "ppo", n_steps=128, batch_size=64, n_epochs=1))
     cfg = with_overrides(

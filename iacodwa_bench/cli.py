@@ -7,6 +7,8 @@ import math
 from collections.abc import Sequence
 from typing import Any
 
+import yaml
+
 
 def positive_int(text: str) -> int:
     """An integer >= 1."""
@@ -55,8 +57,6 @@ def parse_key_values(pairs: Sequence[str], option: str = "--env-kwargs") -> dict
         ValueError: a pair without ``=``, an empty key, or a value YAML cannot read; the
             message names ``option``.
     """
-    import yaml
-
     out: dict[str, Any] = {}
     for pair in pairs:
         key, sep, text = pair.partition("=")

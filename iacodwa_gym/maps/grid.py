@@ -1,4 +1,4 @@
-"""Occupancy grids: the one coordinate convention, geometry on the grid, loaders and savers.
+"""Occupancy grids: the one coordinate convention, geometry on the grid, line of sight.
 
 Coordinate convention (used everywhere in the project):
 
@@ -16,14 +16,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numba import njit
 from scipy import ndimage
-
-SHIPPED_MAPS_DIR = Path(__file__).resolve().parent.parent / "maps"
 
 # Diagonal offsets come after the four straight ones.
 NEIGHBOUR_OFFSETS = np.array(
@@ -591,16 +588,3 @@ def polyline_free_uw(cells: np.ndarray, uw: np.ndarray, corner_cutting: bool) ->
         ):
             return False
     return True
-
-
-# --------------------------------------------------------------------- loaders and savers
-# They live in map_io.py (imported last: it builds on the classes above) and are re-exported
-# here, so ``from iacodwa_gym.maps import load_map`` works.
-from iacodwa_gym.map_io import (  # noqa: E402, F401 (re-exports)
-    list_maps,
-    load_map,
-    meta_path,
-    save_map,
-    save_meta,
-    shipped_map_path,
-)

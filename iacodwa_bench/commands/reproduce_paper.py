@@ -1,0 +1,107 @@
+"""Redo the article's experiments on this project's maps: tables (Markdown, CSV) and figures.
+
+    python scripts/reproduce_paper.py                      # everything, into docs/
+    python scripts/reproduce_paper.py --quick --out out/repro   # the CI smoke run
+    python scripts/reproduce_paper.py --part table1 --part dwa --workers 2
+
+Parts: table1 (Table 1, Figures 6-7), dwa (Section 6.2, Figures 3/8 and 4/9), fusion
+(Tables 3-4, Figures 10-11, the headline claims), movingai and barn (quality on third-party
+ground truth, from --shared DIR; skipped with a message when it is absent). The logic lives in
+``iacodwa_bench/reproduce/``; docs/REPRODUCTION.md describes the choices.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+from pathlib import Path
+
+from iacodwa_bench.cli import nonneg_int, positive_int
+from iacodwa_bench.reproduce.report import PARTS, ReproConfig, fill_docs_from_tables, reproduce
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="reproduce_paper.py",
+        description=__doc__.splitlines()[0],
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+        allow_abbrev=False,
+    )
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=Path("docs"),
+        help="output folder (tables/, figures/, results.json)",
+    )
+    p.add_argument("--quick", action="store_true", help="CI mode: a few runs per row, small maps")
+    p.add_argument(
+        "--runs", type=positive_int, help="runs per row (default: 20, or 2-3 with --quick)"
+    )
+    p.add_argument("--seed", type=nonneg_int, default=0, help="run i uses seed + i")
+    p.add_argument("--workers", type=positive_int, default=1, help="processes for the episodes")
+    p.add_argument(
+        "--shared",
+        type=Path,
+        help="folder holding benchmarks/ (default: ../shared beside the repo)",
+    )
+    p.add_argument(
+        "--part",
+        action="append",
+        choices=list(PARTS),
+        help="run only this part (repeatable; default: all)",
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    p.add_argument(
+        "--fill-docs",
+        action="store_true",
+        help="run nothing: refresh the repro blocks of OUT/REPRODUCTION.md and"
+        " OUT/BENCHMARKS.md from the tables already in OUT/tables",
+    )
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else [str(a) for a in argv]
+    args = build_parser().parse_args(argv)
+    if args.fill_docs:
+        if not (args.out / "tables").is_dir():
+            print(f"error: --fill-docs: no tables in {args.out / 'tables'}", file=sys.stderr)
+            return 2
+        for doc_name, names in fill_docs_from_tables(args.out).items():
+            print(f"refreshed {len(names)} block(s) of {args.out / doc_name}: {', '.join(names)}")
+        return 0
+    if args.shared is not None and not args.shared.is_dir():
+        print(
+            f"note: --shared {args.shared} is not a folder; the Moving AI and BARN parts"
+            " will be skipped",
+            file=sys.stderr,
+        )
+    cfg = ReproConfig(
+        out=args.out,
+        runs=args.runs,
+        seed=args.seed,
+        workers=args.workers,
+        quick=args.quick,
+        shared=args.shared,
+        parts=tuple(args.part) if args.part else PARTS,
+        command=" ".join(["python scripts/reproduce_paper.py", *map(shlex.quote, argv)]).strip(),
+        progress=not args.quiet,
+    )
+    doc = reproduce(cfg)
+    for name in cfg.parts:
+        res = doc.get(name) or {}
+        if "skipped" in res:
+            print(f"{name}: skipped: {res['skipped']}")
+    claims = doc.get("claims")
+    if claims:
+        print(claims["tables"]["claims"])
+    print(
+        f"wrote {cfg.out / 'results.json'}, tables in {cfg.out / 'tables'},"
+        f" figures in {cfg.out / 'figures'} ({doc['elapsed_s']['total']} s)"
+    )
+    for doc_name, names in doc.get("filled_blocks", {}).items():
+        print(f"refreshed {len(names)} block(s) of {cfg.out / doc_name}")
+    return 0
+
+

@@ -1,0 +1,139 @@
+"""What a reproduction runs (:class:`ReproConfig`, ``PARTS``) and the small helpers every part
+shares: the task of a map, captions, progress lines, the tables folder."""
+
+from __future__ import annotations
+
+import math
+import platform
+import sys
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from iacodwa_bench.summary import write_table as _write_table_file
+from iacodwa_gym.maps import OccupancyGrid
+from planners.fusion import PRESETS
+
+ROOT = Path(__file__).resolve().parents[2]
+DEFAULT_SHARED = ROOT.parent / "shared"
+PARTS = ("speed", "table1", "dwa", "fusion", "movingai", "barn")
+
+@dataclass(frozen=True)
+class ReproConfig:
+    """What :func:`reproduce` runs.
+
+    Attributes:
+        out: output folder; tables go to ``out/tables``, figures to ``out/figures``.
+        runs: seeded runs per row (the article: 20); None: 20, or 2-3 with ``quick``.
+        seed: run i uses seed ``seed + i``.
+        workers: processes for the episodes (1 = serial). Table 1's timings always run
+            serially.
+        quick: CI mode: a few runs per row and small maps.
+        shared: the folder holding ``benchmarks/`` (Moving AI, BARN); None: the ``shared``
+            folder beside the repository. The quality parts are skipped if it is absent.
+        parts: which parts to run, a subset of ``PARTS``.
+        command: the command line to print above each table.
+        progress: print one line per finished part to stderr.
+    """
+
+    out: Path = Path("docs")
+    runs: int | None = None
+    seed: int = 0
+    workers: int = 1
+    quick: bool = False
+    shared: Path | None = None
+    parts: tuple[str, ...] = PARTS
+    command: str = "python scripts/reproduce_paper.py"
+    progress: bool = True
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "out", Path(self.out))
+        if self.shared is not None:
+            object.__setattr__(self, "shared", Path(self.shared))
+        if self.runs is not None and (
+            isinstance(self.runs, bool) or not isinstance(self.runs, int) or self.runs < 1
+        ):
+            raise ValueError(f"ReproConfig.runs must be a positive integer, got {self.runs!r}")
+        for name in ("seed", "workers"):
+            value = getattr(self, name)
+            low = 0 if name == "seed" else 1
+            if isinstance(value, bool) or not isinstance(value, int) or value < low:
+                raise ValueError(f"ReproConfig.{name} must be an integer >= {low}, got {value!r}")
+        unknown = sorted(set(self.parts) - set(PARTS))
+        if unknown:
+            raise ValueError(f"ReproConfig.parts: unknown part(s) {unknown}; valid: {list(PARTS)}")
+
+    def n_runs(self, full: int = 20, quick: int = 2) -> int:
+        """Runs per row: ``runs`` if given, else ``quick`` in quick mode, else ``full``."""
+        if self.runs is not None:
+            return self.runs
+        return quick if self.quick else full
+
+    @property
+    def shared_dir(self) -> Path:
+        """The folder holding ``benchmarks/``."""
+        return DEFAULT_SHARED if self.shared is None else self.shared
+
+
+def iacodwa_planner() -> tuple[str, dict[str, Any]]:
+    """The registry name and parameters of the ``iacodwa`` preset's global planner."""
+    preset = PRESETS["iacodwa"]
+    return str(preset.planner), dict(preset.planner_params)
+
+
+
+def robot_text(robot: Any) -> str:
+    """The robot preset's limits, for captions."""
+    return (
+        f"robot `{robot.name}` (v_max {robot.v_max:g} m/s, omega_max"
+        f" {math.degrees(robot.omega_max):g} deg/s, v_a {robot.lin_acc:g} m/s^2, omega_a"
+        f" {math.degrees(robot.ang_acc):g} deg/s^2, radius {robot.radius:g} m, dt {robot.dt:g} s)"
+    )
+
+
+def task_of(
+    grid: OccupancyGrid, task: str | None
+) -> tuple[tuple[float, float], tuple[float, float]]:
+    """The start and goal of ``task`` on ``grid`` (None: the map's default ones)."""
+    if task is None:
+        if grid.meta.start is None or grid.meta.goal is None:
+            raise ValueError(f"map {grid.meta.name!r} has no default start and goal")
+        return tuple(grid.meta.start), tuple(grid.meta.goal)
+    if task not in grid.meta.tasks:
+        raise ValueError(
+            f"map {grid.meta.name!r} has no task {task!r}; tasks: {', '.join(grid.meta.tasks)}"
+        )
+    return grid.meta.tasks[task]
+
+
+def log(cfg: ReproConfig, text: str) -> None:
+    """A progress line on stderr (when ``cfg.progress``)."""
+    if cfg.progress:
+        print(text, file=sys.stderr, flush=True)
+
+
+def cpu_name() -> str:
+    """The CPU's model name (for captions and provenance)."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown CPU"
+
+
+def write_table(
+    cfg: ReproConfig,
+    name: str,
+    caption: str,
+    headers: Sequence[str],
+    md_rows: Sequence[Sequence[Any]],
+    csv_headers: Sequence[str],
+    csv_rows: Sequence[Sequence[Any]],
+) -> str:
+    """Write ``tables/<name>.md`` (command, caption, table) and ``tables/<name>.csv``."""
+    return _write_table_file(
+        cfg.out / "tables", name, cfg.command, caption, headers, md_rows, csv_headers, csv_rows
+    )

@@ -1,0 +1,195 @@
+"""docs/BENCHMARKS.md's speed section: short tables a person reads, rendered from the JSON report
+of ``scripts/benchmark.py`` (the JSON itself stays beside it as ``docs/tables/benchmark.json``).
+
+Each table has the figure, its value, its target and whether it meets it; a suite's figures that
+have no target are listed in a short table of their own, never as flattened JSON paths.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from iacodwa_bench.summary import markdown_table
+
+
+def _num(value: Any, digits: int = 3) -> str:
+    """A figure for a table: integers as they are, floats with ``digits`` significant digits
+    (at least the integer part), booleans as yes/no, None as a dash."""
+    if value is None:
+        return "-"
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        if abs(value) >= 10 ** (digits - 1):
+            return f"{value:.0f}"
+        return f"{value:.{digits}g}"
+    return str(value)
+
+
+def _meets(value: Any) -> str:
+    return "-" if value is None else ("PASS" if value else "FAIL")
+
+
+def env_tables(env: dict[str, Any]) -> str:
+    """Steps per second per beam count and wrapping, then the reset times."""
+    rows = []
+    for key, body in env.items():
+        if isinstance(body, dict) and "steps_per_s" in body:
+            beams, _, mode = key.partition("_")[2].partition("_")
+            rows.append(
+                [
+                    beams,
+                    mode.replace("_", " "),
+                    _num(body["steps_per_s"]),
+                    f"{_num(body.get('min'))}-{_num(body.get('max'))}",
+                    _num(body.get("target")),
+                    _meets(body.get("meets_target")),
+                ]
+            )
+    head = (
+        f"Map `{env.get('map', '?')}`, {env.get('steps_per_run', '?')} random-action steps per"
+        f" run, median of {env.get('runs', '?')} runs ({env.get('unit', '')})."
+    )
+    table = markdown_table(
+        ["beams", "env", "steps/s", "range over runs", "target", "meets"], rows
+    )
+    resets = markdown_table(
+        ["reset", "ms"],
+        [
+            ["same start and goal", _num(env.get("reset_ms_same_goal"))],
+            ["new start and goal", _num(env.get("reset_ms_new_goal"))],
+        ],
+    )
+    return f"{head}\n\n{table}\n\n{resets}"
+
+
+def planner_tables(planners: dict[str, Any]) -> str:
+    """Median planning time per map, corner model and planner, with the time targets; then the
+    Moving AI times; then the quality targets as PASS/FAIL lines."""
+    rows = []
+    for case in planners.get("maps", []):
+        cc = "yes" if case.get("corner_cutting") else "no"
+        for name, body in case.get("planners", {}).items():
+            target = case.get("targets", {}).get(name, {}).get("median_time_s", {})
+            rows.append(
+                [
+                    case["map"],
+                    cc,
+                    f"`{name}`",
+                    _num(body["time_s"].get("median")),
+                    target.get("target", "-").removeprefix("<= ").removesuffix(" s"),
+                    _meets(target.get("pass")),
+                ]
+            )
+        for name, body in case.get("reference", {}).items():
+            rows.append([case["map"], cc, f"`{name}`", _num(body.get("time_s")), "-", "-"])
+    table = markdown_table(
+        ["map", "corner cutting", "planner", "median time s", "target s", "meets"], rows
+    )
+    mai = [
+        [
+            name,
+            "x".join(str(n) for n in body.get("map_shape", [])),
+            _num(body.get("lines")),
+            _num(1000 * body["astar_mean_time_s"]),
+            _num(1000 * body["theta_mean_time_s"]),
+        ]
+        for name, body in planners.get("movingai", {}).items()
+    ]
+    out = table
+    if mai:
+        out += "\n\nMoving AI scenario lines (mean time per query):\n\n" + markdown_table(
+            ["map", "size", "lines", "A* ms", "Theta* ms"], mai
+        )
+    summary = planners.get("targets_summary")
+    if summary:
+        out += "\n\nQuality targets (`python scripts/bench_planners.py`):\n\n"
+        out += "\n".join(f"- {line}" for line in summary)
+    return out
+
+
+def dwa_tables(dwa: dict[str, Any]) -> str:
+    """Milliseconds per control step, on the distance field (map) and on a scan."""
+    cases: dict[str, dict[str, Any]] = {}
+    for key, body in dwa.get("cases", {}).items():
+        name, _, source = key.partition("/")
+        cases.setdefault(name, {})[source] = body
+    rows = []
+    for name, by_source in cases.items():
+        grid = by_source.get("map", {})
+        scan = by_source.get("scan", {})
+        any_case = grid or scan
+        rows.append(
+            [
+                name,
+                f"{any_case.get('rollouts', '?')} x {any_case.get('steps_per_rollout', '?')}",
+                _num(grid.get("ms_per_step")),
+                _num(scan.get("ms_per_step")),
+                _num(grid.get("target_ms")),
+                _meets(grid.get("meets_target")),
+            ]
+        )
+    head = f"{dwa.get('repeats', '?')} repeats; the scan has {dwa.get('scan_points', '?')} points."
+    table = markdown_table(
+        ["case", "rollouts x steps", "map ms", "scan ms", "target ms (map)", "meets"], rows
+    )
+    return f"{head}\n\n{table}"
+
+
+def fusion_tables(fusion: dict[str, Any]) -> str:
+    """The wall time of one fused episode, then the quick quality check."""
+    ep = fusion.get("episode_paper_50x50", {})
+    rows = [
+        [
+            "one episode on paper_50x50, median",
+            _num(ep.get("median_wall_time_s")),
+            _num(ep.get("target_s")),
+            _meets(ep.get("meets_target")),
+        ]
+    ]
+    out = markdown_table(["figure", "s", "target s", "meets"], rows)
+    quality = []
+    for map_name, by_policy in fusion.get("quality", {}).items():
+        for policy, q in by_policy.items():
+            quality.append(
+                [
+                    map_name,
+                    f"`{policy}`",
+                    f"{q['successes']}/{q['episodes']}",
+                    _num(q["collisions"]),
+                    _num(q["body_ratio_mean"], 4),
+                    _num(q["turns_mean"]),
+                    _num(q["wall_mean_s"]),
+                ]
+            )
+    if quality:
+        out += "\n\n" + markdown_table(
+            ["map", "policy", "success", "collisions", "length / body path", "turns", "wall s"],
+            quality,
+        )
+    return out
+
+
+_SUITES = {"env": env_tables, "planners": planner_tables, "dwa": dwa_tables, "fusion": fusion_tables}
+
+
+def speed_markdown(report: dict[str, Any], cpu: str = "") -> str:
+    """The speed section of docs/BENCHMARKS.md from a ``scripts/benchmark.py`` report."""
+    machine = report.get("machine", {})
+    cpu_text = f" ({cpu})" if cpu else ""
+    parts = [
+        f"Machine: Python {machine.get('python', '?')}, {machine.get('processor', '?')}"
+        f"{cpu_text}, started {report.get('started', '?')}."
+    ]
+    for suite, body in report.items():
+        if suite in ("machine", "started") or not isinstance(body, dict):
+            continue
+        if "skipped" in body:
+            parts.append(f"**{suite}**: skipped ({body['skipped']}).")
+            continue
+        render = _SUITES.get(suite)
+        if render is not None:
+            parts.append(f"**{suite}**\n\n" + render(body))
+    return "\n\n".join(parts) + "\n"

@@ -1,0 +1,93 @@
+"""Sweep one fusion setting over a fixed suite of episodes: ``python scripts/sweep_fusion.py``.
+
+``--set KEY=VALUE`` (repeatable, values read as YAML) overrides ``FusionConfig`` fields of
+every fused policy, e.g. ``--set corner_tolerance=0.15`` or ``--set align_tolerance=null``.
+The suite is the one the choices in docs/DWA.md ("Fusion") were measured on:
+
+* qbot2e: every shipped map (seeds 0-2) plus 5 ``maze`` and 5 ``rooms`` maps (seeds
+  1000-1004), ``iacodwa``; executed length (completed to the goal) over the exact point and
+  body references of :mod:`iacodwa_bench.bench_fusion`;
+* the article's Tables 3-4 set-ups (``paper`` robot, goal within 0.05 m, seeds 0-19),
+  ``iacodwa`` and ``acodwa``.
+
+Prints one JSON object: per part, goals, collisions, re-plans, mean length (or ratio), turns
+and episode time.
+"""
+
+from __future__ import annotations
+
+from multiprocessing import Pool
+from typing import Any
+
+import numpy as np
+
+from iacodwa_bench.bench_fusion import SHIPPED, play
+from iacodwa_bench.evaluation import EpisodeSpec, run_episode
+
+TABLES = {
+    "table3": {"map": "aco_classic_20x20", "start": (1.5, 0.5), "goal": (18.5, 18.5)},
+    "table4": {"map": "paper_50x50", "start": (3.5, 0.5), "goal": (47.5, 45.5)},
+}
+
+
+def _episode(case: tuple[str, str, str, int, dict[str, Any]]) -> dict[str, Any]:
+    """One episode of the suite (a process-pool task)."""
+    part, policy, where, seed, overrides = case
+    if part == "qbot2e":
+        e = play(policy, {"map": where, "robot": "qbot2e"}, seed, overrides)
+    else:
+        env = {**TABLES[part], "robot": "paper", "goal_tolerance": 0.05}
+        e = run_episode(EpisodeSpec(policy, seed, env, overrides))
+    return {"part": part, "policy": policy, **e}
+
+
+def cases(overrides: dict[str, Any]) -> list[tuple[str, str, str, int, dict[str, Any]]]:
+    """Every episode of the suite."""
+    out = [("qbot2e", "iacodwa", m, s, overrides) for m in SHIPPED for s in range(3)]
+    out += [
+        ("qbot2e", "iacodwa", f, 1000 + s, overrides) for f in ("maze", "rooms") for s in range(5)
+    ]
+    out += [
+        (t, p, t, s, overrides) for t in TABLES for p in ("iacodwa", "acodwa") for s in range(20)
+    ]
+    return out
+
+
+def summary(episodes: list[dict[str, Any]]) -> dict[str, Any]:
+    """Per part and policy: goals, collisions, re-plans, lengths, turns, time."""
+    out: dict[str, Any] = {}
+    for part in ("qbot2e", *TABLES):
+        for policy in ("iacodwa", "acodwa"):
+            eps = [e for e in episodes if e["part"] == part and e["policy"] == policy]
+            if not eps:
+                continue
+            ok = [e for e in eps if e["success"]]
+            row = {
+                "episodes": len(eps),
+                "goals": len(ok),
+                "collisions": sum(bool(e["collision"]) for e in eps),
+                "replans": sum(int(e.get("replans", 0)) for e in eps),
+                "turns_mean": float(np.mean([e["turns"] for e in ok])) if ok else None,
+                "time_s_mean": float(np.mean([e["time_s"] for e in ok])) if ok else None,
+            }
+            if part == "qbot2e":
+                ratios = np.array([e["length_ratio"] for e in ok])
+                row["point_ratio_mean"] = float(ratios.mean()) if ok else None
+                row["within_8pct_point"] = int(np.sum(ratios <= 1.08))
+                row["within_8pct_body"] = int(
+                    np.sum(np.array([e["body_length_ratio"] for e in ok]) <= 1.08)
+                )
+            else:
+                lengths = [e["path_length"] for e in ok]
+                row["length_best"] = float(min(lengths)) if ok else None
+                row["length_mean"] = float(np.mean(lengths)) if ok else None
+            out[f"{part}/{policy}"] = row
+    return out
+
+
+def sweep(overrides: dict[str, Any], workers: int = 2) -> dict[str, Any]:
+    """Every episode of :func:`cases` under ``overrides``, in ``workers`` processes; the
+    ``{"overrides", "summary"}`` document ``scripts/sweep_fusion.py`` prints."""
+    with Pool(max(1, workers)) as pool:
+        episodes = pool.map(_episode, cases(overrides))
+    return {"overrides": overrides, "summary": summary(episodes)}

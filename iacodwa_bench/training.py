@@ -1,0 +1,595 @@
+"""Training of the learned baselines (PPO, SAC with stable-baselines3) on IndoorAGV-v0: rl-zoo3
+style hyperparameters (YAML keyed by env id, validated: :class:`TrainConfig`,
+:func:`load_config`), the callbacks (progress bar, seeded held-apart evaluation with a learning
+curve, checkpoints, curriculum) and the run behind ``scripts/train.py`` (:func:`train`).
+
+The training env is :class:`iacodwa_gym.wrappers.RandomMapEnv` (a fresh map every episode);
+the trained model plays as :class:`planners.learned.LearnedPolicy`. The shipped configs are
+package data: ``iacodwa_bench/configs/<algo>.yml`` (``DEFAULT_CONFIG_DIR``). torch and SB3 are
+imported only when a run starts or a config names a torch activation.
+"""
+
+from __future__ import annotations
+
+import csv
+import inspect
+import json
+import math
+import sys
+import time
+import warnings
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, replace
+from importlib.resources import files
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import yaml
+from iacodwa_gym.wrappers import EVAL_SEEDS, TRAIN_SEEDS, RandomMapEnv
+
+from iacodwa_bench.cli import parse_key_values
+from iacodwa_bench.figures import pyplot
+from iacodwa_gym.registration import ENV_ID
+from iacodwa_gym.validation import ConfigError
+from planners.learned import MODEL_FILE, algo_class, check_algo
+
+__all__ = [
+    "DEFAULT_CONFIG_DIR",
+    "EVAL_SEEDS",
+    "TRAIN_SEEDS",
+    "ConfigError",
+    "TrainConfig",
+    "check_env_kwargs",
+    "load_config",
+    "parse_config",
+    "parse_env_kwargs",
+    "plot_learning_curve",
+    "train",
+    "with_overrides",
+]
+
+DEFAULT_CONFIG_DIR = Path(str(files("iacodwa_bench") / "configs"))
+
+# --------------------------------------------------------------------------------------------
+# Configuration.
+
+#: Keys of a configs/<algo>.yml entry that are not algorithm constructor arguments.
+META_KEYS: dict[str, str] = {
+    "n_timesteps": "total environment steps (int > 0)",
+    "policy": "SB3 policy name: MlpPolicy or MultiInputPolicy",
+    "n_envs": "parallel training envs (int > 0)",
+    "vec_env": "subproc or dummy",
+    "env_kwargs": "IndoorAGV-v0 keywords for training (map may be 'mixed' or a list)",
+    "eval_env_kwargs": "overrides of env_kwargs for the periodic evaluation",
+    "eval_freq": "evaluate every this many steps (total over all envs)",
+    "n_eval_episodes": "episodes per evaluation",
+    "checkpoint_freq": "save a checkpoint every this many steps (total over all envs)",
+    "curriculum": "{start: d0, end: d1, fraction: f}: difficulty from d0 to d1 over f of the run",
+}
+REQUIRED_KEYS: tuple[str, ...] = ("n_timesteps", "policy")
+# constructor arguments the training script sets itself
+_RESERVED = {
+    "self",
+    "policy",
+    "env",
+    "verbose",
+    "seed",
+    "tensorboard_log",
+    "device",
+    "_init_setup_model",
+}
+_ACTIVATIONS = ("tanh", "relu", "elu", "leaky_relu", "gelu", "silu")
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """One validated configs/<algo>.yml entry.
+
+    Attributes:
+        algo: ``"ppo"`` or ``"sac"``.
+        env_id: the entry's key.
+        n_timesteps: total environment steps.
+        policy: SB3 policy name.
+        n_envs: parallel training envs.
+        vec_env: ``"subproc"`` or ``"dummy"``.
+        env_kwargs: training env keywords.
+        eval_env_kwargs: overrides for the evaluation env.
+        eval_freq: steps between evaluations (total over all envs).
+        n_eval_episodes: episodes per evaluation.
+        checkpoint_freq: steps between checkpoints (total over all envs).
+        curriculum: ``{"start", "end", "fraction"}`` or None.
+        hyperparams: the algorithm's constructor arguments, as in the YAML.
+    """
+
+    algo: str
+    env_id: str
+    n_timesteps: int
+    policy: str
+    n_envs: int = 2
+    vec_env: str = "subproc"
+    env_kwargs: dict[str, Any] = field(default_factory=dict)
+    eval_env_kwargs: dict[str, Any] = field(default_factory=dict)
+    eval_freq: int = 10_000
+    n_eval_episodes: int = 20
+    checkpoint_freq: int = 50_000
+    curriculum: dict[str, float] | None = None
+    hyperparams: dict[str, Any] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The entry as YAML would hold it (meta keys and hyperparameters in one mapping)."""
+        doc: dict[str, Any] = {
+            "n_timesteps": self.n_timesteps,
+            "policy": self.policy,
+            "n_envs": self.n_envs,
+            "vec_env": self.vec_env,
+            "env_kwargs": self.env_kwargs,
+            "eval_env_kwargs": self.eval_env_kwargs,
+            "eval_freq": self.eval_freq,
+            "n_eval_episodes": self.n_eval_episodes,
+            "checkpoint_freq": self.checkpoint_freq,
+        }
+        if self.curriculum is not None:
+            doc["curriculum"] = self.curriculum
+        doc.update(self.hyperparams)
+        return {self.env_id: doc}
+
+
+def _positive_int(value: Any, name: str, where: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or value != int(value):
+        raise ConfigError(f"{where}: {name} must be a positive integer, got {value!r}")
+    if int(value) < 1:
+        raise ConfigError(f"{where}: {name} must be a positive integer, got {value!r}")
+    return int(value)
+
+
+def parse_config(
+    entry: Mapping[str, Any], algo: str, env_id: str = ENV_ID, where: str = "config"
+) -> TrainConfig:
+    """Validate one config entry (the mapping under the env id).
+
+    Raises:
+        ConfigError: a missing required key, an unknown key (naming the valid ones), or a value
+            of the wrong type.
+    """
+    check_algo(algo)
+    if not isinstance(entry, Mapping):
+        raise ConfigError(f"{where}: the entry for {env_id!r} must be a mapping")
+    cls_params = set(inspect.signature(algo_class(algo).__init__).parameters) - _RESERVED
+    valid = set(META_KEYS) | cls_params
+    unknown = sorted(set(entry) - valid)
+    if unknown:
+        raise ConfigError(
+            f"{where}: unknown key(s) {', '.join(map(repr, unknown))} for {algo}; "
+            f"valid keys: {', '.join(sorted(valid))}"
+        )
+    missing = [k for k in REQUIRED_KEYS if k not in entry]
+    if missing:
+        raise ConfigError(f"{where}: missing required key(s) {', '.join(map(repr, missing))}")
+    policy = entry["policy"]
+    if policy not in ("MlpPolicy", "MultiInputPolicy"):
+        raise ConfigError(f"{where}: policy must be MlpPolicy or MultiInputPolicy, got {policy!r}")
+    vec_env = entry.get("vec_env", "subproc")
+    if vec_env not in ("subproc", "dummy"):
+        raise ConfigError(f"{where}: vec_env must be 'subproc' or 'dummy', got {vec_env!r}")
+    for key in ("env_kwargs", "eval_env_kwargs"):
+        if not isinstance(entry.get(key, {}), Mapping):
+            raise ConfigError(f"{where}: {key} must be a mapping, got {entry[key]!r}")
+    curriculum = entry.get("curriculum")
+    if curriculum is not None:
+        curriculum = _parse_curriculum(curriculum, where)
+    hyper = {k: v for k, v in entry.items() if k not in META_KEYS}
+    _algo_kwargs(hyper, where)  # type-check now, build objects later
+    return TrainConfig(
+        algo=algo,
+        env_id=env_id,
+        n_timesteps=_positive_int(entry["n_timesteps"], "n_timesteps", where),
+        policy=policy,
+        n_envs=_positive_int(entry.get("n_envs", 2), "n_envs", where),
+        vec_env=vec_env,
+        env_kwargs=dict(entry.get("env_kwargs", {})),
+        eval_env_kwargs=dict(entry.get("eval_env_kwargs", {})),
+        eval_freq=_positive_int(entry.get("eval_freq", 10_000), "eval_freq", where),
+        n_eval_episodes=_positive_int(entry.get("n_eval_episodes", 20), "n_eval_episodes", where),
+        checkpoint_freq=_positive_int(
+            entry.get("checkpoint_freq", 50_000), "checkpoint_freq", where
+        ),
+        curriculum=curriculum,
+        hyperparams=hyper,
+    )
+
+
+def _parse_curriculum(value: Any, where: str) -> dict[str, float]:
+    keys = {"start", "end", "fraction"}
+    if not isinstance(value, Mapping) or set(value) - keys:
+        raise ConfigError(f"{where}: curriculum must be a mapping with keys {sorted(keys)}")
+    out = {"start": 0.0, "end": 1.0, "fraction": 0.5}
+    for k, v in value.items():
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0.0 <= v <= 1.0:
+            raise ConfigError(f"{where}: curriculum.{k} must be a number in [0, 1], got {v!r}")
+        out[k] = float(v)
+    if out["fraction"] <= 0.0:
+        raise ConfigError(f"{where}: curriculum.fraction must be > 0")
+    return out
+
+
+def _schedule(value: Any, name: str, where: str) -> Any:
+    """A float, or ``"lin_<float>"`` for a linear decay to 0 (rl-zoo3 style, parsed by float())."""
+    if isinstance(value, str) and value.startswith("lin_"):
+        try:
+            start = float(value[4:])
+        except ValueError:
+            raise ConfigError(f"{where}: {name}: bad linear schedule {value!r}") from None
+
+        def linear(progress_remaining: float) -> float:
+            return progress_remaining * start
+
+        return linear
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(
+            f"{where}: {name} must be a number or 'lin_<number>', got {value!r} "
+            "(YAML reads 3e-4 as a string: write 3.0e-4)"
+        )
+    return float(value)
+
+
+def _algo_kwargs(hyper: Mapping[str, Any], where: str) -> dict[str, Any]:
+    """YAML values -> constructor arguments (activation names -> torch classes, schedules)."""
+    kwargs = dict(hyper)
+    for key in ("learning_rate", "clip_range"):
+        if key in kwargs:
+            kwargs[key] = _schedule(kwargs[key], key, where)
+    if isinstance(kwargs.get("train_freq"), list):
+        kwargs["train_freq"] = tuple(kwargs["train_freq"])
+    pk = kwargs.get("policy_kwargs")
+    if pk is not None:
+        if not isinstance(pk, Mapping):
+            raise ConfigError(f"{where}: policy_kwargs must be a mapping, got {pk!r}")
+        pk = dict(pk)
+        act = pk.get("activation_fn")
+        if act is not None:
+            if act not in _ACTIVATIONS:
+                raise ConfigError(
+                    f"{where}: policy_kwargs.activation_fn {act!r} unknown; "
+                    f"valid: {', '.join(_ACTIVATIONS)}"
+                )
+            import torch.nn as nn
+
+            pk["activation_fn"] = {
+                "tanh": nn.Tanh,
+                "relu": nn.ReLU,
+                "elu": nn.ELU,
+                "leaky_relu": nn.LeakyReLU,
+                "gelu": nn.GELU,
+                "silu": nn.SiLU,
+            }[act]
+        kwargs["policy_kwargs"] = pk
+    return kwargs
+
+
+def load_config(algo: str, path: str | Path | None = None, env_id: str = ENV_ID) -> TrainConfig:
+    """Read and validate the shipped ``iacodwa_bench/configs/<algo>.yml`` (or ``path``), the
+    entry keyed by ``env_id``.
+
+    Raises:
+        FileNotFoundError: the file does not exist.
+        ConfigError: bad YAML, no entry for ``env_id``, or a bad entry (see ``parse_config``).
+    """
+    check_algo(algo)
+    path = Path(path) if path is not None else DEFAULT_CONFIG_DIR / f"{algo}.yml"
+    if not path.is_file():
+        raise FileNotFoundError(f"config file not found: {path}")
+    try:
+        doc = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as err:
+        raise ConfigError(f"{path}: not valid YAML: {err}") from None
+    if not isinstance(doc, Mapping) or env_id not in doc:
+        keys = ", ".join(map(str, doc)) if isinstance(doc, Mapping) else "none"
+        raise ConfigError(f"{path}: missing config key {env_id!r} (entries: {keys})")
+    return parse_config(doc[env_id], algo, env_id, where=f"{path} [{env_id}]")
+
+
+def parse_env_kwargs(pairs: Sequence[str]) -> dict[str, Any]:
+    """``["map=caves", "map_size=20"]`` -> ``{"map": "caves", "map_size": 20}`` (YAML values).
+
+    Raises:
+        ValueError: a pair without ``=``, an empty key, or a value YAML cannot read.
+    """
+    return parse_key_values(pairs, option="--env-kwargs")
+
+
+def check_env_kwargs(env_kwargs: Mapping[str, Any]) -> None:
+    """Build the training env once and reset it, so that the env validates every keyword.
+
+    Raises:
+        ValueError / TypeError: what the env raised, naming the bad keyword.
+    """
+    env = RandomMapEnv(**env_kwargs)
+    try:
+        env.reset(seed=0)
+    finally:
+        env.close()
+
+
+# --------------------------------------------------------------------------------------------
+# Training.
+
+
+def _make_env_fn(env_kwargs: dict[str, Any], seed_range: tuple[int, int]):
+    def make() -> gym.Env:
+        return RandomMapEnv(seed_range=seed_range, **env_kwargs)
+
+    return make
+
+
+def _callbacks(cfg: TrainConfig, out: Path, eval_env: Any, seed: int, total: int) -> list[Any]:
+    from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback, EvalCallback
+
+    class ProgressBar(BaseCallback):
+        """A tqdm bar over the run's timesteps (SB3's own bar needs ``rich``)."""
+
+        def _on_training_start(self) -> None:
+            from tqdm import tqdm
+
+            self.bar = tqdm(
+                total=total,
+                initial=self.model.num_timesteps,
+                unit="step",
+                dynamic_ncols=True,
+                mininterval=2.0,
+                file=sys.stderr,
+            )
+
+        def _on_step(self) -> bool:
+            self.bar.update(self.training_env.num_envs)
+            return True
+
+        def _on_training_end(self) -> None:
+            self.bar.close()
+
+    class SeededEval(EvalCallback):
+        """EvalCallback on the same held-apart episodes every time, plus a learning curve CSV."""
+
+        def _on_training_start(self) -> None:
+            super()._on_training_start()
+            self.t0 = time.perf_counter()
+
+        def _on_step(self) -> bool:
+            due = self.eval_freq > 0 and self.n_calls % self.eval_freq == 0
+            if due:
+                self.eval_env.seed(seed)
+            result = super()._on_step()
+            if due:
+                train_success = (
+                    float(np.mean(self.model.ep_success_buffer))
+                    if len(self.model.ep_success_buffer)
+                    else math.nan
+                )
+                train_return = (
+                    float(np.mean([e["r"] for e in self.model.ep_info_buffer]))
+                    if len(self.model.ep_info_buffer)
+                    else math.nan
+                )
+                row = {
+                    "timesteps": self.num_timesteps,
+                    "wall_s": round(time.perf_counter() - self.t0, 1),
+                    "train_return": train_return,
+                    "train_success_rate": train_success,
+                    "eval_return": float(self.last_mean_reward),
+                    "eval_success_rate": (
+                        float(np.mean(self._is_success_buffer))
+                        if self._is_success_buffer
+                        else math.nan
+                    ),
+                    "eval_episode_length": float(np.mean(self.evaluations_length[-1])),
+                }
+                _append_csv(out / "learning_curve.csv", row)
+            return result
+
+    # freq counts calls of _on_step, one per vector step
+    per = max(cfg.n_envs, 1)
+    cbs: list[Any] = [
+        ProgressBar(),
+        SeededEval(
+            eval_env,
+            n_eval_episodes=cfg.n_eval_episodes,
+            eval_freq=max(cfg.eval_freq // per, 1),
+            log_path=str(out),
+            best_model_save_path=str(out),
+            deterministic=True,
+            verbose=0,
+        ),
+        CheckpointCallback(
+            save_freq=max(cfg.checkpoint_freq // per, 1),
+            save_path=str(out / "checkpoints"),
+            name_prefix=cfg.algo,
+            save_replay_buffer=False,
+        ),
+    ]
+    if cfg.curriculum is not None:
+
+        class Curriculum(BaseCallback):
+            """Raises the generators' difficulty linearly from start to end."""
+
+            def _on_step(self) -> bool:
+                c = cfg.curriculum
+                assert c is not None
+                frac = min(self.num_timesteps / (c["fraction"] * total), 1.0)
+                level = c["start"] + (c["end"] - c["start"]) * frac
+                if abs(level - getattr(self, "level", -1.0)) >= 0.01:
+                    self.training_env.env_method("set_difficulty", level)
+                    self.level = level
+                    self.logger.record("curriculum/difficulty", level)
+                return True
+
+        cbs.append(Curriculum())
+    return cbs
+
+
+def _append_csv(path: Path, row: dict[str, Any]) -> None:
+    new = not path.exists()
+    with path.open("a", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(row))
+        if new:
+            writer.writeheader()
+        writer.writerow(row)
+
+
+def plot_learning_curve(csv_path: str | Path, png_path: str | Path, title: str = "") -> None:
+    """Success rates (train rolling, held-apart eval) and returns against timesteps."""
+    plt = pyplot()
+    with Path(csv_path).open() as f:
+        rows = list(csv.DictReader(f))
+    if not rows:
+        return
+    t = np.array([float(r["timesteps"]) for r in rows])
+
+    def col(name: str) -> np.ndarray:
+        return np.array([float(r[name]) for r in rows])
+
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.6))
+    a.plot(t, col("eval_success_rate"), "o-", label="eval (held-apart maps)")
+    a.plot(t, col("train_success_rate"), "-", alpha=0.7, label="train (last 100 episodes)")
+    a.set_xlabel("timesteps")
+    a.set_ylabel("success rate")
+    a.set_ylim(-0.02, 1.02)
+    a.legend(loc="lower right")
+    a.grid(alpha=0.3)
+    b.plot(t, col("eval_return"), "o-", label="eval")
+    b.plot(t, col("train_return"), "-", alpha=0.7, label="train")
+    b.set_xlabel("timesteps")
+    b.set_ylabel("episode return")
+    b.legend(loc="lower right")
+    b.grid(alpha=0.3)
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(png_path, dpi=90)
+    plt.close(fig)
+
+
+def train(
+    cfg: TrainConfig,
+    out: str | Path,
+    seed: int = 0,
+    resume: str | Path | None = None,
+    progress: bool = True,
+    verbose: int = 0,
+    argv: Sequence[str] | None = None,
+) -> Path:
+    """Train ``cfg.algo`` and save into ``out``: best_model.zip, last_model.zip, checkpoints/,
+    evaluations.npz, learning_curve.{csv,png}, tb/ (TensorBoard), config.yml, args.json, and
+    for SAC last_model_replay_buffer.pkl (``resume`` loads ``<stem>_replay_buffer.pkl`` beside
+    the model when there is one).
+
+    Args:
+        cfg: the validated configuration (CLI overrides already applied).
+        out: the run directory (created).
+        seed: seeds SB3 (torch, numpy), the training envs (seed + rank) and the eval env.
+        resume: a model .zip to continue from (its timestep count carries on).
+        progress: show a progress bar.
+        verbose: SB3 verbosity.
+        argv: the command-line arguments, saved with the run.
+
+    Returns:
+        The path of the last model.
+    """
+    # stable-baselines3 (and torch) load only when a run starts: ``import iacodwa_bench``
+    # stays free of them.
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.utils import set_random_seed
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    if resume is None:  # a resumed run appends to its learning curve
+        (out / "learning_curve.csv").unlink(missing_ok=True)
+    (out / "config.yml").write_text(yaml.safe_dump(cfg.to_dict(), sort_keys=False))
+    (out / "args.json").write_text(
+        json.dumps(
+            {
+                "argv": list(argv) if argv is not None else None,
+                "command": " ".join(["python", "scripts/train.py", *(argv or [])]),
+                "algo": cfg.algo,
+                "seed": seed,
+                "resume": str(resume) if resume else None,
+                "train_seed_range": TRAIN_SEEDS,
+                "eval_seed_range": EVAL_SEEDS,
+            },
+            indent=1,
+        )
+    )
+
+    set_random_seed(seed)
+    vec_cls = SubprocVecEnv if (cfg.vec_env == "subproc" and cfg.n_envs > 1) else DummyVecEnv
+    monitor = {"info_keywords": ("is_success",)}
+    env = make_vec_env(
+        _make_env_fn(cfg.env_kwargs, TRAIN_SEEDS),
+        n_envs=cfg.n_envs,
+        seed=seed,
+        vec_env_cls=vec_cls,
+        monitor_dir=str(out / "monitor"),
+        monitor_kwargs=monitor,
+    )
+    eval_kwargs = dict(cfg.env_kwargs, **cfg.eval_env_kwargs)
+    eval_env = make_vec_env(
+        _make_env_fn(eval_kwargs, EVAL_SEEDS),
+        n_envs=1,
+        seed=seed,
+        vec_env_cls=DummyVecEnv,
+    )
+    cls = algo_class(cfg.algo)
+    try:
+        if resume is not None:
+            model = cls.load(str(resume), env=env, device="cpu", tensorboard_log=str(out / "tb"))
+            buffer = Path(resume).with_name(Path(resume).stem + "_replay_buffer.pkl")
+            if cfg.algo == "sac":
+                if buffer.is_file():
+                    model.load_replay_buffer(str(buffer))
+                else:  # an empty buffer: refill it before the updates start again
+                    model.learning_starts = model.num_timesteps + model.learning_starts
+            model.set_random_seed(seed)
+        else:
+            kwargs = _algo_kwargs(cfg.hyperparams, "config")
+            model = cls(
+                cfg.policy,
+                env,
+                seed=seed,
+                device="cpu",
+                verbose=verbose,
+                tensorboard_log=str(out / "tb"),
+                **kwargs,
+            )
+        total = cfg.n_timesteps + (model.num_timesteps if resume is not None else 0)
+        callbacks = _callbacks(cfg, out, eval_env, seed, total)
+        if not progress:
+            callbacks = callbacks[1:]
+        with warnings.catch_warnings():  # SubprocVecEnv for training, DummyVecEnv for eval
+            warnings.filterwarnings("ignore", message="Training and eval env are not of the same")
+            model.learn(
+                total_timesteps=cfg.n_timesteps,
+                callback=callbacks,
+                reset_num_timesteps=resume is None,
+                tb_log_name=cfg.algo,
+            )
+        last = out / "last_model.zip"
+        model.save(str(last))
+        if hasattr(model, "save_replay_buffer"):  # off-policy: what --resume needs to go on
+            model.save_replay_buffer(str(out / "last_model_replay_buffer.pkl"))
+        if not (out / MODEL_FILE).exists():  # no evaluation happened: last is the best we have
+            model.save(str(out / MODEL_FILE))
+        if (out / "learning_curve.csv").exists():
+            plot_learning_curve(
+                out / "learning_curve.csv",
+                out / "learning_curve.png",
+                f"{cfg.algo.upper()} on {cfg.env_id}",
+            )
+        return last
+    finally:
+        env.close()
+        eval_env.close()
+
+
+def with_overrides(cfg: TrainConfig, **changes: Any) -> TrainConfig:
+    """A copy of ``cfg`` with fields replaced (None values are ignored)."""
+    return replace(cfg, **{k: v for k, v in changes.items() if v is not None})

@@ -1,0 +1,47 @@
+"""Every script of scripts/ is a shim over ``iacodwa_bench.commands.<name>.main``: it imports
+no other script, edits no sys.path, and ``--help`` exits 0 (run as a real process)."""
+
+from __future__ import annotations
+
+import importlib
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+SCRIPTS = sorted(p.stem for p in (ROOT / "scripts").glob("*.py"))
+
+
+def test_every_script_has_a_command():
+    assert len(SCRIPTS) >= 11
+    for name in SCRIPTS:
+        module = importlib.import_module(f"iacodwa_bench.commands.{name}")
+        assert callable(module.main), name
+        text = (ROOT / "scripts" / f"{name}.py").read_text()
+        assert f"from iacodwa_bench.commands.{name} import main" in text, name
+        assert "sys.path" not in text, name
+        other = [s for s in SCRIPTS if s != name and f"import {s}" in text]
+        assert not other, (name, other)
+
+
+@pytest.mark.parametrize("name", SCRIPTS)
+def test_help_exits_zero(name):
+    out = subprocess.run(
+        [sys.executable, str(ROOT / "scripts" / f"{name}.py"), "--help"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert out.returncode == 0, out.stderr
+    assert "usage:" in out.stdout
+
+
+@pytest.mark.parametrize("name", SCRIPTS)
+def test_help_in_process(name, capsys):
+    module = importlib.import_module(f"iacodwa_bench.commands.{name}")
+    with pytest.raises(SystemExit) as err:
+        module.main(["--help"])
+    assert err.value.code == 0
+    assert "usage:" in capsys.readouterr().out
