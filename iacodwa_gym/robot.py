@@ -175,13 +175,6 @@ def action_to_command(robot: RobotPreset, a0: float, a1: float) -> tuple[float, 
     return v_cmd, a1 * robot.omega_max
 
 
-def rate_limit(current: float, target: float, max_up: float, max_down: float, dt: float) -> float:
-    """Move ``current`` towards ``target``: at most ``max_up * dt`` up, ``max_down * dt`` down."""
-    if target > current:
-        return min(target, current + max_up * dt)
-    return max(target, current - max_down * dt)
-
-
 def next_velocity(
     robot: RobotPreset, v: float, omega: float, v_cmd: float, omega_cmd: float, dt: float
 ) -> tuple[float, float]:
@@ -199,12 +192,12 @@ def next_velocity(
 def accelerate(
     robot: RobotPreset, v: float, omega: float, v_cmd: float, omega_cmd: float, dt: float
 ) -> tuple[float, float]:
-    """Eq. (20) for one control period: (v, omega) moves towards (v_cmd, omega_cmd), ``v`` by
-    at most ``lin_acc * dt`` up and ``lin_dec * dt`` down, likewise ``omega`` (no clipping to
-    Eq. 19: the env's commands already lie in it; :func:`next_velocity` clips)."""
-    v_new = rate_limit(float(v), v_cmd, robot.lin_acc, robot.lin_dec, dt)
-    w_new = rate_limit(float(omega), omega_cmd, robot.ang_acc, robot.ang_dec, dt)
-    return v_new, w_new
+    """Eq. (20) for one control period: the command clipped into the dynamic window
+    :func:`velocity_window` around (v, omega), so ``v`` rises by at most ``lin_acc * dt`` and
+    falls by at most ``lin_dec * dt``, likewise ``omega`` (the command is not clipped to
+    Eq. 19 first: the env's commands already lie in it; :func:`next_velocity` clips)."""
+    v_lo, v_hi, w_lo, w_hi = velocity_window(robot, float(v), float(omega), dt)
+    return min(max(v_cmd, v_lo), v_hi), min(max(omega_cmd, w_lo), w_hi)
 
 
 def velocity_window(

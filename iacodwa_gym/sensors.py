@@ -25,10 +25,10 @@ from numba import njit
 
 from iacodwa_gym.maps.grid import OccupancyGrid
 from iacodwa_gym.maps.grid import _blocked as _blocked_rc
-from iacodwa_gym.validation import check_number
+from iacodwa_gym.validation import ConfigError, check_number, reject_unknown
 
 
-class SensorConfigError(ValueError):
+class SensorConfigError(ConfigError):
     """A sensor preset or override is invalid; the message names the field."""
 
 
@@ -165,12 +165,16 @@ def get_sensor(
     elif isinstance(spec, SensorConfig):
         base = spec
     elif isinstance(spec, str):
-        if spec not in SENSORS:
-            raise SensorConfigError(f"unknown sensor {spec!r}; valid sensors: {', '.join(SENSORS)}")
+        reject_unknown("sensor", [spec], SENSORS, what="sensor", error=SensorConfigError)
         base = SENSORS[spec]
     elif isinstance(spec, Mapping):
         changes = dict(spec)
         base = get_sensor(changes.pop("preset", "lidar"))
+        # choice: a mapping's keys are checked before the keyword overrides join them, so its
+        # message lists "preset" (valid there, and only there).
+        given = [k for k, v in changes.items() if v is not None]
+        valid = ("preset", *SENSOR_FIELDS)
+        reject_unknown("sensor", given, valid, what="sensor field", error=SensorConfigError)
         overrides = {**changes, **{k: v for k, v in overrides.items() if v is not None}}
     else:
         raise SensorConfigError(
@@ -178,11 +182,7 @@ def get_sensor(
             f"got {type(spec).__name__}"
         )
     changes = {k: v for k, v in overrides.items() if v is not None}
-    unknown = sorted(set(changes) - set(SENSOR_FIELDS))
-    if unknown:
-        raise SensorConfigError(
-            f"unknown sensor field(s) {unknown}; valid fields: preset, {', '.join(SENSOR_FIELDS)}"
-        )
+    reject_unknown("sensor", changes, SENSOR_FIELDS, what="sensor field", error=SensorConfigError)
     return replace(base, **changes) if changes else base
 
 

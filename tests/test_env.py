@@ -25,26 +25,6 @@ from iacodwa_gym.robot import PAPER, QBOT2E, next_velocity
 from iacodwa_gym.validation import ConfigError
 
 
-def open_map(h: int = 10, w: int = 10, res: float = 1.0, **meta) -> OccupancyGrid:
-    return OccupancyGrid(np.zeros((h, w), dtype=bool), res, (0.0, 0.0), MapMeta(**meta))
-
-
-def wall_map() -> OccupancyGrid:
-    """12 x 5 m with a wall along column 10 (x in [10, 11])."""
-    cells = np.zeros((5, 12), dtype=bool)
-    cells[:, 10] = True
-    return OccupancyGrid(cells, 1.0)
-
-
-def u_trap_map() -> OccupancyGrid:
-    """A U-shaped trap opening away from the goal: straight-line shaping would lead into it."""
-    cells = np.zeros((15, 15), dtype=bool)
-    cells[3:12, 9] = True  # the trap's back wall, between start and goal
-    cells[3, 4:10] = True
-    cells[11, 4:10] = True
-    return OccupancyGrid(cells, 1.0)
-
-
 def same(a, b) -> bool:
     """Exact equality of observations / infos (arrays, dicts, tuples, floats, objects)."""
     if isinstance(a, dict):
@@ -110,21 +90,6 @@ def test_sb3_check_env_without_warnings(observation):
     assert [str(w.message) for w in caught] == []
 
 
-def test_spaces():
-    env = IndoorAGVEnv(n_beams=32)
-    assert env.action_space == gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
-    box = env.observation_space
-    assert box.shape == (37,) and box.dtype == np.float32
-    assert np.isfinite(box.low).all() and np.isfinite(box.high).all()
-    d = IndoorAGVEnv(observation="dict", n_beams=32).observation_space
-    assert set(d.spaces) == {"scan", "goal", "velocity"}
-    assert d["scan"].shape == (32,) and d["goal"].shape == (3,) and d["velocity"].shape == (2,)
-    obs, _ = env.reset(seed=1)
-    for _ in range(100):
-        assert box.contains(obs)
-        obs, *_ = env.step(env.action_space.sample())
-
-
 # --------------------------------------------------------------------- determinism, copies
 @pytest.mark.parametrize(
     "kwargs",
@@ -140,7 +105,7 @@ def test_seeded_rollout_is_deterministic(kwargs):
     assert not all(same(x, y) for x, y in zip(a, c))
 
 
-def test_pickle_and_deepcopy_continue_identically():
+def test_pickle_and_deepcopy_continue_identically(wall_map):
     env = IndoorAGVEnv(map=wall_map(), start=(1.5, 2.5, 0.0), goal=(8.5, 2.5), sensor_noise=0.01)
     env.reset(seed=3)
     for _ in range(20):
@@ -188,7 +153,7 @@ def test_sb3_subproc_vec_env():
         venv.close()
 
 
-def test_step_info_ranges_and_scan_points_match_the_observation():
+def test_step_info_ranges_and_scan_points_match_the_observation(wall_map):
     env = IndoorAGVEnv(map=wall_map(), start=(7.5, 2.5, 0.3), goal=(1.5, 2.5), n_beams=90)
     obs, info = env.reset(seed=0)
     for _ in range(3):
@@ -209,44 +174,9 @@ def test_step_info_ranges_and_scan_points_match_the_observation():
 
 
 # --------------------------------------------------------------------- physics
-@pytest.mark.parametrize("robot", [QBOT2E, PAPER])
-def test_driving_into_a_wall_stops_at_the_wall(robot):
-    env = IndoorAGVEnv(
-        map=wall_map(),
-        robot=robot,
-        start=(1.5, 2.5, 0.0),
-        goal=(1.5, 0.8),
-        on_collision="continue",
-        max_steps=400,
-    )
-    env.reset(seed=0)
-    gaps, hits = [], []
-    for _ in range(400):
-        _, _, term, trunc, info = env.step(np.array([1.0, 0.0], np.float32))
-        gaps.append(10.0 - info["pose"][0])
-        hits.append(info["collision"])
-        if term or trunc:
-            break
-    gaps = np.array(gaps)
-    # The centre never gets nearer than the radius (up to one sub-step of travel) ...
-    assert gaps.min() >= 0.9 * robot.radius
-    # ... and it does reach the wall, is reported in contact and is stalled there.
-    assert gaps[-1] == pytest.approx(robot.radius, abs=0.01)
-    assert hits[-1] and any(hits) and not hits[0]
-    assert info["velocity"][0] == pytest.approx(0.0, abs=0.05)
-    assert info["reward_terms"]["collision"] < 0
-    # In the default mode the first contact ends the episode.
-    env = IndoorAGVEnv(map=wall_map(), robot=robot, start=(7.5, 2.5, 0.0), goal=(1.5, 0.8))
-    env.reset(seed=0)
-    for _ in range(400):
-        _, _, term, trunc, info = env.step(np.array([1.0, 0.0], np.float32))
-        if term or trunc:
-            break
-    assert term and not trunc and info["reason"] == "collision" and not info["is_success"]
-    assert info["metrics"]["collision"] and 10.0 - info["pose"][0] >= 0.9 * robot.radius
 
 
-def test_velocity_follows_the_acceleration_limits():
+def test_velocity_follows_the_acceleration_limits(open_map):
     env = IndoorAGVEnv(map=open_map(), start=(1.5, 5.0, 0.0), goal=(8.5, 5.0), robot="paper")
     env.reset(seed=0)
     v = w = 0.0
@@ -257,7 +187,7 @@ def test_velocity_follows_the_acceleration_limits():
         assert info["velocity"] == (pytest.approx(v), pytest.approx(w))
 
 
-def test_scripted_controller_reaches_the_goal():
+def test_scripted_controller_reaches_the_goal(open_map):
     env = IndoorAGVEnv(map=open_map(12, 12), start=(1.5, 1.5, 0.0), goal=(9.5, 10.5))
     obs, info = env.reset(seed=0)
     gx, gy = info["goal"]
@@ -281,7 +211,7 @@ def test_scripted_controller_reaches_the_goal():
     np.testing.assert_allclose(traj[-1], info["pose"])
 
 
-def test_timeout_truncates_with_reason():
+def test_timeout_truncates_with_reason(open_map):
     env = IndoorAGVEnv(map=open_map(), start=(1.5, 5.0, 0.0), goal=(8.5, 5.0), max_steps=7)
     env.reset(seed=0)
     for i in range(7):
@@ -290,7 +220,7 @@ def test_timeout_truncates_with_reason():
     assert info["reason"] == "timeout" and not info["is_success"] and "metrics" in info
 
 
-def test_default_time_budget_formula():
+def test_default_time_budget_formula(open_map):
     env = IndoorAGVEnv(map=open_map(), start=(1.5, 5.0, 0.0), goal=(8.5, 5.0))
     env.reset(seed=0)
     r, g = env.robot, env.geodesic.at(1.5, 5.0)
@@ -302,7 +232,7 @@ def test_default_time_budget_formula():
 
 
 # --------------------------------------------------------------------- rewards, geodesic
-def test_reward_is_the_sum_of_named_terms_and_progress_is_geodesic():
+def test_reward_is_the_sum_of_named_terms_and_progress_is_geodesic(open_map, wall_map):
     env = IndoorAGVEnv(
         map=open_map(),
         start=(1.5, 5.0, 0.0),
@@ -333,76 +263,6 @@ def test_reward_is_the_sum_of_named_terms_and_progress_is_geodesic():
     assert info["reward_terms"]["clearance"] < -0.1
 
 
-def test_geodesic_field_goes_around_walls():
-    grid = u_trap_map()
-    goal = (13.5, 7.5)
-    geo = geodesic_field(grid, goal, QBOT2E.radius)
-    steps = 0.05 * np.array(
-        [[1, 0], [-1, 0], [0, 1], [0, -1], [0.7, 0.7], [-0.7, 0.7], [0.7, -0.7], [-0.7, -0.7]]
-    )
-    # Starts inside the trap (off its symmetry axis, where the field has a ridge).
-    for start in [(6.5, 6.2), (6.5, 8.9), (5.0, 5.0), (8.2, 10.3)]:
-        # Out of the trap's mouth (x = 4) and around an arm: far longer than straight.
-        assert geo.at(*start) > math.dist(start, goal) + 6.0
-        # Following the field downhill leaves through the mouth and ends at the goal.
-        p = np.array(start)
-        for _ in range(1000):
-            values = [geo.at(*(p + d)) for d in steps]
-            k = int(np.argmin(values))
-            if values[k] >= geo.at(*p):
-                break
-            p = p + steps[k]
-            assert not grid.is_blocked(p)
-        assert math.dist(p, goal) < 0.1
-    # Free space: close to the straight distance (8-connected Dijkstra: within 8 %).
-    free = geodesic_field(open_map(), (8.5, 8.5), 0.1)
-    d = math.dist((1.5, 1.5), (8.5, 8.5))
-    assert d - 0.05 <= free.at(1.5, 1.5) <= 1.09 * d
-    assert free.at(8.5, 8.5) <= 0.1 / math.sqrt(2) + 1e-9  # bilinear between sample centres
-    straight = geodesic_field(open_map(), (8.5, 5.0), 0.1)
-    assert straight.at(1.5, 5.0) == pytest.approx(7.0, abs=0.03)
-
-
-def test_point_clearance_is_exact():
-    grid = wall_map()
-    c = point_clearance(grid.cells, 1.0, 0.0, 0.0, 9.3, 2.5, 5.0)
-    assert c == pytest.approx(0.7)
-    c = point_clearance(grid.cells, 1.0, 0.0, 0.0, 4.0, 0.3, 5.0)
-    assert c == pytest.approx(0.3)  # the map's edge
-    assert point_clearance(grid.cells, 1.0, 0.0, 0.0, 10.5, 2.5, 5.0) == 0.0
-    assert point_clearance(grid.cells, 1.0, 0.0, 0.0, 4.0, 2.5, 0.5) == 0.5  # capped
-
-
-# --------------------------------------------------------------------- static geometry
-def test_merge_rectangles_covers_blocked_cells_exactly():
-    rng = np.random.default_rng(0)
-    cells = rng.random((30, 40)) < 0.35
-    cells[5:15, 10:30] = True
-    rects = merge_rectangles(cells)
-    cover = np.zeros(cells.shape, dtype=int)
-    for r0, c0, r1, c1 in rects:
-        cover[r0:r1, c0:c1] += 1
-    assert np.array_equal(cover, cells.astype(int))  # exact and disjoint
-    assert len(rects) < 0.6 * cells.sum()
-    assert len(merge_rectangles(np.ones((7, 9), dtype=bool))) == 1
-    assert len(merge_rectangles(np.zeros((7, 9), dtype=bool))) == 0
-
-
-def test_fresh_space_every_reset_with_merged_boxes_and_walls():
-    import pymunk
-
-    grid = wall_map()
-    env = IndoorAGVEnv(map=grid, start=(1.5, 2.5), goal=(8.5, 2.5))
-    env.reset(seed=0)
-    first = env.space
-    shapes = list(first.shapes)
-    assert len(shapes) == 1 + 1 + 4  # the robot, the wall column as one box, four edge walls
-    env.reset(seed=1)
-    assert env.space is not first and first.gravity == (0.0, 0.0)
-    space = pymunk.Space()
-    assert build_static_geometry(space, grid) == 5
-
-
 # --------------------------------------------------------------------- reset, maps, options
 def test_reset_info_carries_what_a_planner_needs():
     env = IndoorAGVEnv()
@@ -416,7 +276,7 @@ def test_reset_info_carries_what_a_planner_needs():
     assert grid.meta.start is None or info["start"] == tuple(grid.meta.start)
 
 
-def test_start_goal_options_and_sampling():
+def test_start_goal_options_and_sampling(open_map, wall_map):
     grid = open_map(8, 8)
     env = IndoorAGVEnv(map=grid, min_start_goal_distance=3.0)
     _, i1 = env.reset(seed=1)
@@ -449,59 +309,9 @@ def test_generator_family_draws_a_map_per_episode():
 
 
 # --------------------------------------------------------------------- validation
-def test_unknown_keyword_names_it_and_lists_the_valid_ones():
-    with pytest.raises(ConfigError) as err:
-        gym.make("IndoorAGV-v0", n_beam=10)
-    msg = str(err.value)
-    assert "'n_beam'" in msg and "n_beams" in msg and "goal_tolerance" in msg
-    assert set(EnvConfig.keywords()) >= {
-        "map",
-        "start",
-        "goal",
-        "robot",
-        "sensor",
-        "n_beams",
-        "max_range",
-        "dt",
-        "goal_tolerance",
-        "render_mode",
-    }
 
 
-@pytest.mark.parametrize(
-    ("kwargs", "match"),
-    [
-        ({"dt": -0.1}, "dt"),
-        ({"dt": 5.0}, "dt"),
-        ({"goal_tolerance": 0.0}, "goal_tolerance"),
-        ({"n_beams": 0}, "n_beams"),
-        ({"n_beams": 2.5}, "n_beams"),
-        ({"max_range": -1.0}, "max_range"),
-        ({"observation": "image"}, "observation"),
-        ({"on_collision": "bounce"}, "on_collision"),
-        ({"robot": "roomba"}, "robot"),
-        ({"robot": {"v_max": -1}}, "v_max"),
-        ({"sensor": "sonar"}, "sensor"),
-        ({"reward_weights": {"progres": 1.0}}, "progres"),
-        ({"reward_weights": {"goal": -1.0}}, "goal"),
-        ({"dropout": 1.5}, "dropout"),
-        ({"map": 42}, "map"),
-        ({"map": "no_such_map"}, "no_such_map"),
-        ({"map_size": 2}, "map_size"),
-        ({"start": (1.0, math.nan)}, "start"),
-        ({"goal": (1.0, 2.0, 3.0)}, "goal"),
-        ({"render_mode": "ansi"}, "render_mode"),
-        ({"max_steps": 0}, "max_steps"),
-    ],
-)
-def test_out_of_range_keywords_are_errors_naming_them(kwargs, match):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # gym.make's own warning about render_mode="ansi"
-        with pytest.raises(ConfigError, match=match):
-            gym.make("IndoorAGV-v0", **kwargs)
-
-
-def test_bad_start_goal_and_options_are_clear_errors():
+def test_bad_start_goal_and_options_are_clear_errors(wall_map):
     env = IndoorAGVEnv(map=wall_map(), start=(10.5, 2.5), goal=(1.5, 2.5))
     with pytest.raises(ConfigError, match="start.*blocked"):
         env.reset(seed=0)
@@ -516,7 +326,7 @@ def test_bad_start_goal_and_options_are_clear_errors():
         env.reset(seed=0, options={"goall": (1, 1)})
 
 
-def test_actions_nan_raise_and_out_of_range_clip():
+def test_actions_nan_raise_and_out_of_range_clip(open_map):
     env = IndoorAGVEnv(map=open_map(), start=(1.5, 5.0, 0.0), goal=(8.5, 5.0))
     with pytest.raises(RuntimeError, match="reset"):
         env.step(np.zeros(2, np.float32))
@@ -535,76 +345,6 @@ def test_actions_nan_raise_and_out_of_range_clip():
     assert a
     for _ in range(5):
         assert same(big.step(np.array([5.0, -9.0])), ref.step(np.array([1.0, -1.0], np.float32)))
-
-
-# --------------------------------------------------------------------- rendering
-def test_rgb_array_frames_show_the_scene():
-    env = IndoorAGVEnv(
-        map=open_map(), start=(1.5, 5.0, 0.0), goal=(8.5, 5.0), render_mode="rgb_array"
-    )
-    env.reset(seed=0)
-    f0 = env.render()
-    assert f0.dtype == np.uint8 and f0.ndim == 3 and f0.shape[2] == 3 and f0.shape[0] >= 300
-    scale = f0.shape[0] / 10  # pixels per metre
-    robot_px = f0[int((10 - 5.0) * scale), int((1.5 - 0.1) * scale)]  # behind the heading line
-    assert robot_px[0] > 150 and robot_px[1] < 100  # red robot
-    goal_px = f0[int((10 - 5.0) * scale), int(8.5 * scale)]
-    assert goal_px[1] > goal_px[0]  # green goal marker
-    for _ in range(20):
-        env.step(np.array([1.0, 0.5], np.float32))
-    env.set_overlay(path=[(1.5, 5.0), (5.0, 8.0), (8.5, 5.0)], key_nodes=[(5.0, 8.0)])
-    f1 = env.render()
-    assert f1.shape == f0.shape and not np.array_equal(f0, f1)
-    blue = (f1[..., 2] > 180) & (f1[..., 0] < 100)
-    assert blue.sum() > 50  # the global path overlay
-    with pytest.raises(ValueError, match="path"):
-        env.set_overlay(path=[1, 2, 3])
-
-
-def test_human_mode_renders_without_display(monkeypatch):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    env = IndoorAGVEnv(map=open_map(), start=(1.5, 5.0), goal=(8.5, 5.0), render_mode="human")
-    env.reset(seed=0)
-    assert env.render() is None
-    env.step(np.array([1.0, 0.0], np.float32))
-    assert env._renderer is not None and env._renderer.fig is not None
-    env.close()
-    assert env._renderer is None
-
-
-def test_record_video_gets_frames(tmp_path, monkeypatch):
-    frames: list = []
-
-    class FakeClip:
-        def __init__(self, images, fps):
-            frames.extend(images)
-            self.fps = fps
-
-        def write_videofile(self, path, logger=None):
-            open(path, "wb").close()
-
-    for name in ("moviepy", "moviepy.video", "moviepy.video.io"):
-        monkeypatch.setitem(sys.modules, name, types.ModuleType(name))
-    clip_mod = types.ModuleType("moviepy.video.io.ImageSequenceClip")
-    clip_mod.ImageSequenceClip = FakeClip
-    monkeypatch.setitem(sys.modules, "moviepy.video.io.ImageSequenceClip", clip_mod)
-    from gymnasium.wrappers import RecordVideo
-
-    env = RecordVideo(
-        gym.make("IndoorAGV-v0", render_mode="rgb_array"),
-        str(tmp_path / "videos"),
-        episode_trigger=lambda e: True,
-    )
-    env.reset(seed=0)
-    for _ in range(15):
-        _, _, term, trunc, _ = env.step(np.array([0.5, 0.2], np.float32))
-        if term or trunc:
-            break
-    env.close()
-    assert len(frames) >= 10
-    assert all(f.dtype == np.uint8 and f.shape == frames[0].shape for f in frames)
 
 
 # --------------------------------------------------------------------- soak

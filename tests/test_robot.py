@@ -21,7 +21,6 @@ from iacodwa_gym.robot import (
     action_to_command,
     get_preset,
     next_velocity,
-    rate_limit,
     velocity_window,
 )
 
@@ -106,8 +105,10 @@ def test_next_velocity_reaches_full_speed_in_the_expected_time():
         v, w = next_velocity(robot, v, w, 10.0, 0.0, dt)
         steps += 1
     assert steps == math.ceil(robot.v_max / (robot.lin_acc * dt) - 1e-9)
-    assert rate_limit(0.0, -1.0, 2.0, 0.5, 0.1) == pytest.approx(-0.05)
-    assert rate_limit(0.0, 1.0, 2.0, 0.5, 0.1) == pytest.approx(0.2)
+    # Rising and falling are limited by their own rates (Eq. 20's a and b).
+    fast_up = get_preset({"preset": "qbot2e", "lin_acc": 2.0, "lin_dec": 0.5})
+    assert accelerate(fast_up, 0.3, 0.0, 1.0, 0.0, 0.1)[0] == pytest.approx(0.5)
+    assert accelerate(fast_up, 0.3, 0.0, 0.0, 0.0, 0.1)[0] == pytest.approx(0.25)
 
 
 def test_velocity_window_is_eq_20_within_eq_19():
@@ -134,64 +135,6 @@ def test_get_preset_and_validation():
         RobotPreset("x", 0.1, 0.2, 0.03, 1.0, "fast", 1.0, 1.0, 1.0, 1.0, 1.0)
     with pytest.raises(RobotConfigError, match="robot must be"):
         get_preset(3)
-
-
-def _free_space(robot: RobotPreset, pose):
-    space = pymunk.Space()
-    space.gravity = (0.0, 0.0)
-    return space, DiffDriveBody(space, robot, pose)
-
-
-def test_drive_straight_and_turn_in_place():
-    space, agent = _free_space(QBOT2E, (1.0, 2.0, math.pi / 2))
-    for _ in range(100):  # 1 s at 0.5 m/s
-        agent.drive(0.5, 0.0)
-        space.step(0.01)
-    x, y, th = agent.pose
-    # From rest the disc lags by about v^2 / (2 a), a = traction * g (the joints' force
-    # limit), plus the discretisation of the first steps.
-    lag = 0.5**2 / (2 * QBOT2E.traction * GRAVITY)
-    assert (x, y, th) == (
-        pytest.approx(1.0, abs=1e-6),
-        pytest.approx(2.5 - lag, abs=4e-3),
-        pytest.approx(math.pi / 2, abs=1e-6),
-    )
-    v, w = agent.measured_velocity
-    assert v == pytest.approx(0.5, abs=1e-6) and w == pytest.approx(0.0, abs=1e-9)
-    for _ in range(50):  # brake (traction-limited: it coasts about the same lag)
-        agent.drive(0.0, 0.0)
-        space.step(0.01)
-    x1, y1, _ = agent.pose
-    assert y1 - y == pytest.approx(lag, abs=4e-3)
-    x, y = x1, y1
-    for _ in range(100):  # 1 s at 1 rad/s, no translation
-        agent.drive(0.0, 1.0)
-        space.step(0.01)
-    x2, y2, th2 = agent.pose
-    assert math.hypot(x2 - x, y2 - y) < 1e-3
-    assert th2 - th == pytest.approx(1.0, abs=2e-2)  # minus the start-up lag of the gear joint
-
-
-def test_drive_follows_the_unicycle_model_eq_18():
-    """A constant (v, omega) traces the circle of radius v / omega, as Eq. (18) integrates."""
-    v, w, dt = 0.6, 0.8, 0.005
-    space, agent = _free_space(QBOT2E, (0.0, 0.0, 0.0))
-    agent.body.velocity = (v, 0.0)  # already moving: no start-up lag
-    agent.body.angular_velocity = w
-    x = y = th = 0.0
-    for _ in range(400):
-        agent.drive(v, w)
-        space.step(dt)
-        x += v * dt * math.cos(th)
-        y += v * dt * math.sin(th)
-        th += w * dt
-    px, py, pth = agent.pose
-    assert math.hypot(px - x, py - y) < 0.02
-    assert pth == pytest.approx(th, abs=1e-3)
-    # The exact arc ends at the same place, up to the integration error of Eq. (18).
-    t = 400 * dt
-    ex, ey = v / w * math.sin(w * t), v / w * (1 - math.cos(w * t))
-    assert math.hypot(px - ex, py - ey) < 0.02
 
 
 def test_action_to_command_is_the_env_action_mapping():

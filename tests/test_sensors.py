@@ -17,6 +17,7 @@ from iacodwa_gym.sensors import (
     raycast,
     scan_points,
 )
+from iacodwa_gym.validation import ConfigError
 
 
 def brute_force_ranges(grid: OccupancyGrid, origin, angles, max_range) -> np.ndarray:
@@ -225,9 +226,16 @@ def test_sensor_validation_names_the_field():
         SensorConfig(max_range=1.0, min_range=2.0)
     with pytest.raises(SensorConfigError, match="dropout"):
         SensorConfig(dropout=1.5)
-    with pytest.raises(SensorConfigError, match="valid sensors: lidar, kinect"):
+    with pytest.raises(SensorConfigError, match="unknown sensor 'sonar'.*valid: lidar, kinect"):
         get_sensor("sonar")
-    with pytest.raises(SensorConfigError, match="unknown sensor field.*beams"):
+    with pytest.raises(
+        SensorConfigError, match="unknown sensor field 'beams'.*valid: preset, name, n_beams,"
+    ):
         get_sensor({"preset": "kinect", "beams": 3})
+    with pytest.raises(SensorConfigError, match="field 'beams'.*valid: name, n_beams,"):
+        get_sensor("kinect", beams=3)
+    with pytest.raises(SensorConfigError, match="unknown sensor field 'preset'"):
+        get_sensor("kinect", preset="lidar")  # a keyword override is a field, never a base
+    assert issubclass(SensorConfigError, ConfigError)
     assert get_sensor({"preset": "kinect", "n_beams": 9}).n_beams == 9
     assert get_sensor("kinect", n_beams=None) is KINECT
