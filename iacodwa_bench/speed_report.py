@@ -65,28 +65,37 @@ def env_tables(env: dict[str, Any]) -> str:
     return f"{head}\n\n{table}\n\n{resets}"
 
 
+def _case_name(case: dict[str, Any]) -> str:
+    return case["map"] + (" (corner cutting)" if case.get("corner_cutting") else "")
+
+
 def planner_tables(planners: dict[str, Any]) -> str:
-    """Median planning time per map, corner model and planner, with the time targets; then the
-    Moving AI times; then the quality targets as PASS/FAIL lines."""
+    """Median planning time per planner (rows) and map / corner model (columns), the time
+    target beside the figure where there is one; the Moving AI times; then the quality targets
+    per figure (rows) and planner case (columns)."""
+    cases = planners.get("maps", [])
+    names: list[str] = []
+    for case in cases:
+        for name in [*case.get("planners", {}), *case.get("reference", {})]:
+            if name not in names:
+                names.append(name)
     rows = []
-    for case in planners.get("maps", []):
-        cc = "yes" if case.get("corner_cutting") else "no"
-        for name, body in case.get("planners", {}).items():
-            target = case.get("targets", {}).get(name, {}).get("median_time_s", {})
-            rows.append(
-                [
-                    case["map"],
-                    cc,
-                    f"`{name}`",
-                    _num(body["time_s"].get("median")),
-                    target.get("target", "-").removeprefix("<= ").removesuffix(" s"),
-                    _meets(target.get("pass")),
-                ]
-            )
-        for name, body in case.get("reference", {}).items():
-            rows.append([case["map"], cc, f"`{name}`", _num(body.get("time_s")), "-", "-"])
-    table = markdown_table(
-        ["map", "corner cutting", "planner", "median time s", "target s", "meets"], rows
+    for name in names:
+        row = [f"`{name}`"]
+        for case in cases:
+            body = case.get("planners", {}).get(name) or case.get("reference", {}).get(name)
+            if body is None:
+                row.append("-")
+                continue
+            t = body["time_s"]
+            text = _num(t.get("median") if isinstance(t, dict) else t)
+            target = case.get("targets", {}).get(name, {}).get("median_time_s")
+            if target:
+                text += f" ({_meets(target.get('pass'))} {target['target']})"
+            row.append(text)
+        rows.append(row)
+    out = "Median planning time, seconds:\n\n" + markdown_table(
+        ["planner", *(_case_name(c) for c in cases)], rows
     )
     mai = [
         [
@@ -97,17 +106,54 @@ def planner_tables(planners: dict[str, Any]) -> str:
             _num(1000 * body["theta_mean_time_s"]),
         ]
         for name, body in planners.get("movingai", {}).items()
+        if isinstance(body, dict)
     ]
-    out = table
     if mai:
         out += "\n\nMoving AI scenario lines (mean time per query):\n\n" + markdown_table(
             ["map", "size", "lines", "A* ms", "Theta* ms"], mai
         )
-    summary = planners.get("targets_summary")
-    if summary:
-        out += "\n\nQuality targets (`python scripts/bench_planners.py`):\n\n"
-        out += "\n".join(f"- {line}" for line in summary)
+    out += _quality_targets(cases)
     return out
+
+
+def _quality_targets(cases: list[dict[str, Any]]) -> str:
+    """One table: a row per target figure, a column per (map, corner model, planner)."""
+    columns = [
+        (case, name) for case in cases for name in case.get("targets", {}) if case["targets"][name]
+    ]
+    figures: list[str] = []
+    for case, name in columns:
+        for figure, body in case["targets"][name].items():
+            if isinstance(body, dict) and figure not in figures:
+                figures.append(figure)
+    if not figures:
+        return ""
+    rows = []
+    for figure in figures:
+        targets = {
+            case["targets"][name][figure]["target"]
+            for case, name in columns
+            if figure in case["targets"][name]
+        }
+        shared = targets.pop() if len(targets) == 1 else None
+        row = [figure.replace("_", " "), shared or "per column"]
+        for case, name in columns:
+            body = case["targets"][name].get(figure)
+            if not isinstance(body, dict):
+                row.append("-")
+                continue
+            mark = _meets(body.get("pass"))
+            if body.get("feasible") is False:
+                mark += " (infeasible)"
+            own = "" if shared else f" ({body['target']})"
+            row.append(f"{_num(body.get('measured'))} {mark}{own}")
+        rows.append(row)
+    headers = ["figure", "target", *(f"{_case_name(c)} `{n}`" for c, n in columns)]
+    return (
+        "\n\nQuality targets (`python scripts/bench_planners.py`; infeasible: no path that bends"
+        " at obstacle corners meets it within 5 % of the exact length, docs/PLANNERS.md):\n\n"
+        + markdown_table(headers, rows)
+    )
 
 
 def dwa_tables(dwa: dict[str, Any]) -> str:
@@ -172,7 +218,12 @@ def fusion_tables(fusion: dict[str, Any]) -> str:
     return out
 
 
-_SUITES = {"env": env_tables, "planners": planner_tables, "dwa": dwa_tables, "fusion": fusion_tables}
+_SUITES = {
+    "env": env_tables,
+    "planners": planner_tables,
+    "dwa": dwa_tables,
+    "fusion": fusion_tables,
+}
 
 
 def speed_markdown(report: dict[str, Any], cpu: str = "") -> str:

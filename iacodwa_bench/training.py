@@ -27,12 +27,12 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 import yaml
-from iacodwa_gym.wrappers import EVAL_SEEDS, TRAIN_SEEDS, RandomMapEnv
 
 from iacodwa_bench.cli import parse_key_values
 from iacodwa_bench.figures import pyplot
 from iacodwa_gym.registration import ENV_ID
-from iacodwa_gym.validation import ConfigError
+from iacodwa_gym.validation import ConfigError, reject_unknown
+from iacodwa_gym.wrappers import EVAL_SEEDS, TRAIN_SEEDS, RandomMapEnv
 from planners.learned import MODEL_FILE, algo_class, check_algo
 
 __all__ = [
@@ -158,12 +158,7 @@ def parse_config(
         raise ConfigError(f"{where}: the entry for {env_id!r} must be a mapping")
     cls_params = set(inspect.signature(algo_class(algo).__init__).parameters) - _RESERVED
     valid = set(META_KEYS) | cls_params
-    unknown = sorted(set(entry) - valid)
-    if unknown:
-        raise ConfigError(
-            f"{where}: unknown key(s) {', '.join(map(repr, unknown))} for {algo}; "
-            f"valid keys: {', '.join(sorted(valid))}"
-        )
+    reject_unknown(f"{where} ({algo})", sorted(entry), sorted(valid))
     missing = [k for k in REQUIRED_KEYS if k not in entry]
     if missing:
         raise ConfigError(f"{where}: missing required key(s) {', '.join(map(repr, missing))}")

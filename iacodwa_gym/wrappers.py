@@ -159,36 +159,6 @@ class RandomMapEnv(gym.Wrapper):
 
 
 
-# --------------------------------------------------------------------------------------------
-# Configuration.
-
-#: Keys of a configs/<algo>.yml entry that are not algorithm constructor arguments.
-META_KEYS: dict[str, str] = {
-    "n_timesteps": "total environment steps (int > 0)",
-    "policy": "SB3 policy name: MlpPolicy or MultiInputPolicy",
-    "n_envs": "parallel training envs (int > 0)",
-    "vec_env": "subproc or dummy",
-    "env_kwargs": "IndoorAGV-v0 keywords for training (map may be 'mixed' or a list)",
-    "eval_env_kwargs": "overrides of env_kwargs for the periodic evaluation",
-    "eval_freq": "evaluate every this many steps (total over all envs)",
-    "n_eval_episodes": "episodes per evaluation",
-    "checkpoint_freq": "save a checkpoint every this many steps (total over all envs)",
-    "curriculum": "{start: d0, end: d1, fraction: f}: difficulty from d0 to d1 over f of the run",
-}
-REQUIRED_KEYS: tuple[str, ...] = ("n_timesteps", "policy")
-# constructor arguments the training script sets itself
-_RESERVED = {
-    "self",
-    "policy",
-    "env",
-    "verbose",
-    "seed",
-    "tensorboard_log",
-    "device",
-    "_init_setup_model",
-}
-_ACTIVATIONS = ("tanh", "relu", "elu", "leaky_relu", "gelu", "silu")
-
 
 class RecordEpisode(gym.Wrapper):
     """Records an episode from what ``reset`` and ``step`` return, nothing else.

@@ -2,10 +2,38 @@
 
 import os
 
+import numpy as np
+import pytest
 from hypothesis import settings
+
+from iacodwa_gym.maps import MapMeta, OccupancyGrid
 
 # Property tests draw the same examples on every run (CI included), so a run's result depends
 # on the code only. Run with HYPOTHESIS_PROFILE=explore to search with fresh random examples.
 settings.register_profile("repeatable", derandomize=True)
 settings.register_profile("explore", derandomize=False)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "repeatable"))
+
+
+# Small maps shared by the env's test modules (env, physics, geodesic, rendering): each fixture
+# is a builder, so a test can build several (fresh grids, as the env sees new maps).
+@pytest.fixture
+def open_map():
+    """``open_map(h=10, w=10, res=1.0, **meta)``: a free map, origin (0, 0)."""
+
+    def build(h: int = 10, w: int = 10, res: float = 1.0, **meta) -> OccupancyGrid:
+        return OccupancyGrid(np.zeros((h, w), dtype=bool), res, (0.0, 0.0), MapMeta(**meta))
+
+    return build
+
+
+@pytest.fixture
+def wall_map():
+    """``wall_map()``: 12 x 5 m with a wall along column 10 (x in [10, 11])."""
+
+    def build() -> OccupancyGrid:
+        cells = np.zeros((5, 12), dtype=bool)
+        cells[:, 10] = True
+        return OccupancyGrid(cells, 1.0)
+
+    return build

@@ -1,4 +1,7 @@
-"""IndoorAGV-v0: registration, API checkers, determinism, physics, rewards, rendering, config."""
+"""IndoorAGV-v0 (:mod:`iacodwa_gym.env`): registration, API checkers, determinism, the step
+(velocity limits, goal, timeout, rewards), reset and its options, bad input, soak.
+
+The physics, config, observation types and rendering have their own test modules."""
 
 from __future__ import annotations
 
@@ -8,7 +11,6 @@ import math
 import pickle
 import subprocess
 import sys
-import types
 import warnings
 
 import gymnasium as gym
@@ -16,12 +18,9 @@ import numpy as np
 import pytest
 
 import iacodwa_gym  # noqa: F401  (registers IndoorAGV-v0)
-from iacodwa_gym.config import EnvConfig
 from iacodwa_gym.env import IndoorAGVEnv
-from iacodwa_gym.maps import MapMeta, OccupancyGrid
-from iacodwa_gym.maps.geodesic import geodesic_field, point_clearance
-from iacodwa_gym.physics import build_static_geometry, merge_rectangles
-from iacodwa_gym.robot import PAPER, QBOT2E, next_velocity
+from iacodwa_gym.maps import OccupancyGrid
+from iacodwa_gym.robot import QBOT2E, next_velocity
 from iacodwa_gym.validation import ConfigError
 
 
@@ -173,9 +172,7 @@ def test_step_info_ranges_and_scan_points_match_the_observation(wall_map):
         obs, _, _, _, info = env.step(np.array([0.0, 1.0], np.float32))
 
 
-# --------------------------------------------------------------------- physics
-
-
+# --------------------------------------------------------------------- step: drive, goal, time
 def test_velocity_follows_the_acceleration_limits(open_map):
     env = IndoorAGVEnv(map=open_map(), start=(1.5, 5.0, 0.0), goal=(8.5, 5.0), robot="paper")
     env.reset(seed=0)
@@ -231,7 +228,7 @@ def test_default_time_budget_formula(open_map):
     assert g == pytest.approx(7.0, abs=0.03)
 
 
-# --------------------------------------------------------------------- rewards, geodesic
+# --------------------------------------------------------------------- rewards
 def test_reward_is_the_sum_of_named_terms_and_progress_is_geodesic(open_map, wall_map):
     env = IndoorAGVEnv(
         map=open_map(),
@@ -308,9 +305,7 @@ def test_generator_family_draws_a_map_per_episode():
     assert np.array_equal(a["grid"].cells, c["grid"].cells) and a["start"] == c["start"]
 
 
-# --------------------------------------------------------------------- validation
-
-
+# --------------------------------------------------------------------- bad input
 def test_bad_start_goal_and_options_are_clear_errors(wall_map):
     env = IndoorAGVEnv(map=wall_map(), start=(10.5, 2.5), goal=(1.5, 2.5))
     with pytest.raises(ConfigError, match="start.*blocked"):

@@ -1,16 +1,15 @@
-"""Robot presets, the action mapping, the acceleration limits and the pymunk drive."""
+"""Robot presets, the action mapping and the acceleration limits (:mod:`iacodwa_gym.robot`;
+the pymunk drive is tested in test_physics.py)."""
 
 from __future__ import annotations
 
 import math
 
 import numpy as np
-import pymunk
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from iacodwa_gym.physics import GRAVITY, DiffDriveBody
 from iacodwa_gym.robot import (
     PAPER,
     PRESETS,

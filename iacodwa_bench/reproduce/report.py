@@ -28,7 +28,8 @@ from iacodwa_bench.reproduce.sec62 import dwa_experiment
 from iacodwa_bench.reproduce.table1 import gradient_experiment
 from iacodwa_bench.reproduce.tables34 import fusion_experiment, headline_claims
 from iacodwa_bench.speed import benchmark_report
-from iacodwa_bench.summary import markdown_table, to_json
+from iacodwa_bench.speed_report import speed_markdown
+from iacodwa_bench.summary import to_json
 
 __all__ = [
     "PARTS",
@@ -42,76 +43,10 @@ __all__ = [
 
 
 # --------------------------------------------------------------------- speed (benchmark.py)
-def _flatten(obj: Any, prefix: str = "") -> list[tuple[str, Any]]:
-    out: list[tuple[str, Any]] = []
-    if isinstance(obj, dict):
-        for k, v in obj.items():
-            out += _flatten(v, f"{prefix}/{k}" if prefix else str(k))
-    elif isinstance(obj, list) and obj and all(isinstance(x, dict) for x in obj):
-        for i, item in enumerate(obj):
-            name = item.get("map", item.get("name", i))
-            out += _flatten(item, f"{prefix}[{name}]")
-    elif isinstance(obj, (bool, int, float, str)):
-        out.append((prefix, obj))
-    return out
-
-
-_SPEED_KEYS = ("per_s", "ms", "time_s", "target", "meets", "rollouts", "steps")
-
-
-def _is_speed_leaf(key: str) -> bool:
-    parts = key.split("/")
-    if any(t in parts[-1] for t in _SPEED_KEYS):
-        return True
-    # e.g. planners/[map]/planners/aco/time_s/median
-    return (
-        len(parts) >= 2
-        and any(t in parts[-2] for t in _SPEED_KEYS)
-        and parts[-1] in ("median", "mean")
-    )
-
-
-def _speed_value(v: Any) -> str:
-    if isinstance(v, float):
-        return f"{v:.0f}" if abs(v) >= 1000 else f"{v:.4g}"
-    return str(v)
-
-
-def speed_markdown(report: dict[str, Any]) -> str:
-    """Markdown tables of the speed figures in a ``scripts/benchmark.py`` JSON report.
-
-    Per suite: every numeric or boolean leaf whose name mentions a rate, a time, a target or
-    a size (``_SPEED_KEYS``), and the suite's ``targets_summary`` lines if it has them.
-    """
-    parts = []
-    machine = report.get("machine", {})
-    parts.append(
-        f"Machine: Python {machine.get('python', '?')}, {machine.get('processor', '?')}"
-        f" ({cpu_name()}), started {report.get('started', '?')}."
-    )
-    for suite, body in report.items():
-        if suite in ("machine", "started") or not isinstance(body, dict):
-            continue
-        if "skipped" in body:
-            parts.append(f"**{suite}**: skipped ({body['skipped']}).")
-            continue
-        leaves = [(k, v) for k, v in _flatten(body) if not isinstance(v, str) and _is_speed_leaf(k)]
-        unit = body.get("unit")
-        text = f"**{suite}**" + (f" ({unit})" if isinstance(unit, str) else "")
-        if leaves:
-            rows = [[f"`{k}`", _speed_value(v)] for k, v in leaves]
-            text += "\n\n" + markdown_table(["figure", "value"], rows)
-        summary = body.get("targets_summary")
-        if isinstance(summary, list) and summary:
-            text += "\n\nTargets:\n\n" + "\n".join(f"- {line}" for line in summary)
-        parts.append(text)
-    return "\n\n".join(parts) + "\n"
-
-
 def speed_benchmark(cfg: ReproConfig) -> dict[str, Any]:
     """Run the speed benchmarks of ``scripts/benchmark.py`` (``--quick`` in quick mode)
     in this process, first and alone, keep their JSON as ``tables/benchmark.json`` and render
-    it (:func:`speed_markdown`).
+    it (:func:`iacodwa_bench.speed_report.speed_markdown`).
 
     A failing benchmark is reported as skipped (with its error), not raised: the speed figures
     are another suite's business.
@@ -125,7 +60,9 @@ def speed_benchmark(cfg: ReproConfig) -> dict[str, Any]:
         return {"skipped": f"scripts/benchmark.py failed: {type(err).__name__}: {err}"}
     target.write_text(json.dumps(report, indent=2) + "\n")
     command = "python scripts/benchmark.py" + (" --quick" if cfg.quick else "")
-    text = f"Command: `{command}` (run by `{cfg.command}`)\n\n" + speed_markdown(report)
+    text = f"Command: `{command}` (run by `{cfg.command}`)\n\n" + speed_markdown(
+        report, cpu_name()
+    )
     (folder / "speed.md").write_text(text)
     return {
         "suites": [k for k in report if k not in ("machine", "started")],
