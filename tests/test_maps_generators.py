@@ -1,5 +1,5 @@
-"""Procedural map families: determinism, valid tasks for a robot of given radius, the
-structural promises of each family, and the errors."""
+"""Procedural map families (:mod:`iacodwa_gym.maps.generators`): determinism, valid tasks
+for a robot of given radius, the structural promises of each family, and the errors."""
 
 from __future__ import annotations
 
