@@ -19,6 +19,7 @@ import numpy as np
 import iacodwa_gym  # noqa: F401  (registers the env)
 from iacodwa_bench.rollout import rollout
 from iacodwa_gym.maps import OccupancyGrid
+from iacodwa_gym.metrics import path_length
 from iacodwa_gym.registration import ENV_ID
 from planners.policies import make_policy
 
@@ -467,7 +468,8 @@ def barn_figure(
     fig, axes = plt.subplots(1, len(ids), figsize=(4.2 * len(ids), 8))
     axes = np.atleast_1d(axes)
     for ax, i in zip(axes, ids):
-        grid, ref, ref_len = worlds[i]
+        grid, ref = worlds[i]
+        ref_len = path_length(ref)
         draw_grid(ax, grid)
         ax.plot(
             ref[:, 0], ref[:, 1], ":", color="black", lw=1.2, label=f"reference ({ref_len:.2f} m)"

@@ -37,11 +37,9 @@ def env_tables(env: dict[str, Any]) -> str:
     rows = []
     for key, body in env.items():
         if isinstance(body, dict) and "steps_per_s" in body:
-            beams, _, mode = key.partition("_")[2].partition("_")
             rows.append(
                 [
-                    beams,
-                    mode.replace("_", " "),
+                    key.replace("_", " "),
                     _num(body["steps_per_s"]),
                     f"{_num(body.get('min'))}-{_num(body.get('max'))}",
                     _num(body.get("target")),
@@ -53,7 +51,7 @@ def env_tables(env: dict[str, Any]) -> str:
         f" run, median of {env.get('runs', '?')} runs ({env.get('unit', '')})."
     )
     table = markdown_table(
-        ["beams", "env", "steps/s", "range over runs", "target", "meets"], rows
+        ["configuration", "steps/s", "range over runs", "target", "meets"], rows
     )
     resets = markdown_table(
         ["reset", "ms"],
@@ -112,8 +110,11 @@ def planner_tables(planners: dict[str, Any]) -> str:
         out += "\n\nMoving AI scenario lines (mean time per query):\n\n" + markdown_table(
             ["map", "size", "lines", "A* ms", "Theta* ms"], mai
         )
-    out += _quality_targets(cases)
-    return out
+    targets = _quality_targets(cases)
+    summary = planners.get("targets_summary")
+    if not targets and summary:
+        targets = "\n\nTargets:\n\n" + "\n".join(f"- {line}" for line in summary)
+    return out + targets
 
 
 def _quality_targets(cases: list[dict[str, Any]]) -> str:

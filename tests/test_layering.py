@@ -4,6 +4,7 @@ cycle, and the core imports no torch. A new cycle fails the suite, and so CI."""
 
 from __future__ import annotations
 
+import re
 import shutil
 import subprocess
 import sys
@@ -28,4 +29,6 @@ def test_import_contracts_are_kept() -> None:
         _lint_imports(), cwd=ROOT, capture_output=True, text=True, timeout=300
     )
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-2000:]
-    assert "broken" not in proc.stdout.lower().split("contracts:")[-1]
+    summary = re.search(r"Contracts: (\d+) kept, (\d+) broken", proc.stdout)
+    assert summary is not None and int(summary.group(1)) >= 3, proc.stdout[-2000:]
+    assert summary.group(2) == "0", proc.stdout[-3000:]

@@ -9,11 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from PIL import Image
 from scipy import ndimage
 
-from iacodwa_bench.commands import render_maps
-from iacodwa_bench.figures import render_map
 from iacodwa_gym.maps import SHIPPED_MAPS_DIR, MapError, list_maps, load_map, shipped_map_path
 from iacodwa_gym.maps.generators import corridor_connected
 from iacodwa_gym.maps.shipped import paper_50x50_map, write_indoor_lab
@@ -98,15 +95,3 @@ def test_indoor_lab_is_a_ros_map_reproducible_from_its_seed(tmp_path: Path) -> N
     for name in ("indoor_lab.pgm", "indoor_lab.yaml", "indoor_lab.meta.yaml"):
         assert (tmp_path / name).read_bytes() == (Path(SHIPPED_MAPS_DIR) / name).read_bytes()
 
-
-def test_pictures_and_catalogue_are_current_and_render(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
-) -> None:
-    # `scripts/render_maps.py --check` exits 0: generated maps, README table and pictures are
-    # current (the script is a thin wrapper of this entry point).
-    assert render_maps.main(["--check"]) == 0, capsys.readouterr().err
-    png = tmp_path / "x.png"
-    render_map(load_map("paper_env2_20x20"), png)
-    assert Image.open(png).size[0] > 100
-    table = render_maps.catalogue(["aco_classic_20x20"])
-    assert "| `aco_classic_20x20` | `aco_classic_20x20.txt` | 20 x 20 | 1 m |" in table

@@ -25,7 +25,6 @@ from iacodwa_bench.reproduce.report import (
     fill_doc_blocks,
     fill_docs_from_tables,
     reproduce,
-    speed_markdown,
 )
 from iacodwa_bench.reproduce.sec62 import DWA_VARIANTS, _dwa_run
 from iacodwa_bench.reproduce.table1 import TABLE1_ROWS
@@ -253,31 +252,6 @@ def test_fill_docs_from_tables_uses_the_written_tables(quick: Path, tmp_path: Pa
     text = doc.read_text()
     assert "Table 1 (gradient experiment)" in text and "Section 6.2" in text
     assert reproduce_paper.main(["--fill-docs", "--out", str(tmp_path)]) == 0
-
-
-def test_speed_markdown_lists_rates_times_and_targets() -> None:
-    report = {
-        "machine": {"python": "3.11", "processor": "x86_64"},
-        "started": "now",
-        "env": {
-            "unit": "steps/s",
-            "case": {"steps_per_s": 1234.5, "target": 1000, "meets_target": True, "note": "x"},
-        },
-        "planners": {
-            "maps": [
-                {"map": "m1", "planners": {"aco": {"time_s": {"median": 0.01, "best": 0.009}}}}
-            ],
-            "targets_summary": ["m1 aco time PASS"],
-        },
-        "fusion": {"skipped": "bench_fusion.py not available"},
-    }
-    text = speed_markdown(report)
-    assert "| `case/steps_per_s` | 1234 |" in text or "| `case/steps_per_s` | 1235 |" in text
-    assert "| `case/meets_target` | True |" in text
-    assert "`maps[m1]/planners/aco/time_s/median`" in text
-    assert "time_s/best" not in text  # only medians and means of a time
-    assert "- m1 aco time PASS" in text
-    assert "**fusion**: skipped (bench_fusion.py not available)." in text
 
 
 def test_octile_length_only_for_8_connected_paths() -> None:

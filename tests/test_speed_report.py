@@ -24,7 +24,7 @@ def test_speed_tables_are_short_and_name_their_targets() -> None:
     assert len(rows) == len(set(rows))
     # one env row per beam count and wrapping, with its target and verdict
     env = report["env"]["beams_64_unwrapped"]
-    assert f"| 64 | unwrapped | {env['steps_per_s']:.0f} |" in text
+    assert f"| beams 64 unwrapped | {env['steps_per_s']:.0f} |" in text
     # one timing row per planner, one column per map and corner model
     planners = {n for case in report["planners"]["maps"] for n in case["planners"]}
     timing = [r for r in rows if r.split("|")[1].strip().strip("`") in planners]
@@ -43,3 +43,28 @@ def test_a_failed_target_reads_fail() -> None:
     report = _report()
     report["dwa"]["cases"]["paper/map"]["meets_target"] = False
     assert "| FAIL |" in speed_markdown(report)
+
+
+def test_rates_times_and_targets_of_a_small_report() -> None:
+    report = {
+        "machine": {"python": "3.11", "processor": "x86_64"},
+        "started": "now",
+        "env": {
+            "unit": "steps/s",
+            "case": {"steps_per_s": 1234.5, "target": 1000, "meets_target": True, "note": "x"},
+        },
+        "planners": {
+            "maps": [
+                {"map": "m1", "planners": {"aco": {"time_s": {"median": 0.01, "best": 0.009}}}}
+            ],
+            "targets_summary": ["m1 aco time PASS"],
+        },
+        "fusion": {"skipped": "bench_fusion.py not available"},
+    }
+    text = speed_markdown(report)
+    assert "| case | 1234 |" in text or "| case | 1235 |" in text
+    assert "| 1000 | PASS |" in text
+    assert "| `aco` | 0.01 |" in text
+    assert "0.009" not in text  # only the median of a time
+    assert "- m1 aco time PASS" in text
+    assert "**fusion**: skipped (bench_fusion.py not available)." in text

@@ -407,7 +407,7 @@ def barn_tables(
         f" length (start -> path_N -> goal) / {robot.v_max:g} m/s (the robot's maximum"
         ' speed); "score at 2 m/s" uses the challenge\'s 2 m/s instead. Policies see'
         " the map (obstacles from its distance field); `ppo`/`sac` are the shipped learned"
-        f" models (models/), which see only their observation. Seed {cfg.seed}."
+        f" models (planners/models/), which see only their observation. Seed {cfg.seed}."
     )
     if not cfg.quick:
         caption += (

@@ -38,7 +38,6 @@ __all__ = [
     "fill_docs_from_tables",
     "reproduce",
     "speed_benchmark",
-    "speed_markdown",
 ]
 
 

@@ -254,7 +254,8 @@ def dwa_tables(
         "Section 6.2 (DWA evaluation terms): `paper_env2_20x20`, "
         + robot_text(get_preset("paper"))
         + ", forecast 3 s, goal reached within 0.05 m, at most 120 s, closed loop with"
-        f" `planners.dwa.simulate` (no physics). {n} run(s) per row with a random initial"
+        " `iacodwa_bench.closed_loop.simulate` (no physics)."
+        f" {n} run(s) per row with a random initial"
         f" heading (seeds {cfg.seed}-{cfg.seed + n - 1}) plus one nominal run facing the first"
         " target. Length, time, turns and clearance over the runs that reached the goal;"
         " final distance over all runs. Key nodes: the iacodwa preset's global planner"

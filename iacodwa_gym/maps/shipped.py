@@ -60,7 +60,7 @@ def paper_50x50_map(seed: int = PAPER_50X50_SEED) -> OccupancyGrid:
     meta = MapMeta(
         name="paper_50x50",
         source=(
-            f"generated: iacodwa_gym.generators.paper_50x50_map(seed={seed}), i.e."
+            f"generated: iacodwa_gym.maps.shipped.paper_50x50_map(seed={seed}), i.e."
             f" rectangles(np.random.default_rng({seed}), **PAPER_50X50_KWARGS); rebuild with"
             " python scripts/render_maps.py --rebuild. Setting of Xiao et al. (2022),"
             " Section 6.3.2 (their map is not public)"
@@ -160,7 +160,7 @@ def indoor_lab_meta(seed: int = INDOOR_LAB_SEED) -> MapMeta:
     return MapMeta(
         name="indoor_lab",
         source=(
-            f"generated: iacodwa_gym.generators.indoor_lab_image(seed={seed}); rebuild with"
+            f"generated: iacodwa_gym.maps.shipped.indoor_lab_image(seed={seed}); rebuild with"
             " python scripts/render_maps.py --rebuild. A made-up lab in the spirit of the"
             " QBot 2e / Kinect map of Xiao et al. (2022), Section 6.4 (their map is not public)"
         ),
