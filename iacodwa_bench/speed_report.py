@@ -50,9 +50,7 @@ def env_tables(env: dict[str, Any]) -> str:
         f"Map `{env.get('map', '?')}`, {env.get('steps_per_run', '?')} random-action steps per"
         f" run, median of {env.get('runs', '?')} runs ({env.get('unit', '')})."
     )
-    table = markdown_table(
-        ["configuration", "steps/s", "range over runs", "target", "meets"], rows
-    )
+    table = markdown_table(["configuration", "steps/s", "range over runs", "target", "meets"], rows)
     resets = markdown_table(
         ["reset", "ms"],
         [

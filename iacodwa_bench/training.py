@@ -55,7 +55,7 @@ DEFAULT_CONFIG_DIR = Path(str(files("iacodwa_bench") / "configs"))
 # --------------------------------------------------------------------------------------------
 # Configuration.
 
-#: Keys of a configs/<algo>.yml entry that are not algorithm constructor arguments.
+#: Keys of an iacodwa_bench/configs/<algo>.yml entry that are not algorithm constructor arguments.
 META_KEYS: dict[str, str] = {
     "n_timesteps": "total environment steps (int > 0)",
     "policy": "SB3 policy name: MlpPolicy or MultiInputPolicy",
@@ -85,7 +85,7 @@ _ACTIVATIONS = ("tanh", "relu", "elu", "leaky_relu", "gelu", "silu")
 
 @dataclass(frozen=True)
 class TrainConfig:
-    """One validated configs/<algo>.yml entry.
+    """One validated iacodwa_bench/configs/<algo>.yml entry.
 
     Attributes:
         algo: ``"ppo"`` or ``"sac"``.

@@ -67,7 +67,7 @@ class RandomMapEnv(gym.Wrapper):
 
     Each ``reset`` draws, from this wrapper's own generator, a family (uniformly from
     ``map``) and an episode seed in ``seed_range``; the map is generated from that seed
-    (``iacodwa_gym.generators.generate``, start and goal in its metadata) and handed to the env
+    (``iacodwa_gym.maps.generators.generate``, start and goal in its metadata) and handed to the env
     as the ``map`` reset option, with the same seed for the env's own draws (the heading).
     Training and evaluation use disjoint seed ranges (``TRAIN_SEEDS``, ``EVAL_SEEDS``), so the
     evaluation maps are held apart from the training maps.

@@ -7,7 +7,7 @@
 Parts: table1 (Table 1, Figures 6-7), dwa (Section 6.2, Figures 3/8 and 4/9), fusion
 (Tables 3-4, Figures 10-11, the headline claims), movingai and barn (quality on third-party
 ground truth, from --shared DIR; skipped with a message when it is absent). The logic lives in
-``planners/experiments.py``; docs/REPRODUCTION.md describes the choices.
+``iacodwa_bench/reproduce/``; docs/REPRODUCTION.md describes the choices.
 """
 
 from iacodwa_bench.commands.reproduce_paper import main

@@ -1,4 +1,4 @@
-"""Train a PPO or SAC policy on IndoorAGV-v0 (hyperparameters in configs/<algo>.yml).
+"""Train a PPO or SAC policy on IndoorAGV-v0 (hyperparameters in iacodwa_bench/configs/<algo>.yml).
 
     python scripts/train.py --algo ppo --timesteps 300000 --n-envs 2 --out runs/ppo
     python scripts/train.py --algo sac --env-kwargs map=caves map_size=20 --out runs/sac

@@ -19,15 +19,17 @@ def _lint_imports() -> list[str]:
     exe = shutil.which("lint-imports")
     if exe is not None:
         return [exe]
-    return [sys.executable, "-c", "import sys; from importlinter.cli import lint_imports_command;"
-            " sys.exit(lint_imports_command())"]
+    return [
+        sys.executable,
+        "-c",
+        "import sys; from importlinter.cli import lint_imports_command;"
+        " sys.exit(lint_imports_command())",
+    ]
 
 
 def test_import_contracts_are_kept() -> None:
     pytest.importorskip("importlinter")
-    proc = subprocess.run(
-        _lint_imports(), cwd=ROOT, capture_output=True, text=True, timeout=300
-    )
+    proc = subprocess.run(_lint_imports(), cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-2000:]
     summary = re.search(r"Contracts: (\d+) kept, (\d+) broken", proc.stdout)
     assert summary is not None and int(summary.group(1)) >= 3, proc.stdout[-2000:]

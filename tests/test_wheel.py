@@ -4,6 +4,7 @@ all through importlib.resources (no file found relative to the repository)."""
 
 from __future__ import annotations
 
+import shutil
 import subprocess
 import sys
 import textwrap
@@ -41,11 +42,43 @@ SCRIPT = textwrap.dedent(
 
 
 def test_wheel_installs_and_runs_outside_the_repository(tmp_path: Path) -> None:
+    # Built from a copy, so the checkout gets no build/ folder and no stale build/lib of an
+    # earlier build can slip into the wheel.
+    source = tmp_path / "source"
+    shutil.copytree(
+        ROOT,
+        source,
+        ignore=shutil.ignore_patterns(
+            ".git",
+            "build",
+            "dist",
+            "out",
+            "runs",
+            "*.egg-info",
+            "__pycache__",
+            ".*_cache",
+            ".hypothesis",
+            ".venv",
+        ),
+    )
     dist = tmp_path / "dist"
     subprocess.run(
-        [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q",
-         "-w", str(dist), str(ROOT)],
-        check=True, capture_output=True, text=True, timeout=600,
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "wheel",
+            "--no-deps",
+            "--no-build-isolation",
+            "-q",
+            "-w",
+            str(dist),
+            str(source),
+        ],
+        check=True,
+        capture_output=True,
+        text=True,
+        timeout=600,
     )
     (wheel,) = dist.glob("iacodwa_gym-*.whl")
     env_dir = tmp_path / "venv"
@@ -55,13 +88,19 @@ def test_wheel_installs_and_runs_outside_the_repository(tmp_path: Path) -> None:
     python = env_dir / "bin" / "python"
     subprocess.run(
         [str(python), "-m", "pip", "install", "-q", "--no-deps", str(wheel)],
-        check=True, capture_output=True, text=True, timeout=600,
+        check=True,
+        capture_output=True,
+        text=True,
+        timeout=600,
     )
     work = tmp_path / "elsewhere"
     work.mkdir()
     proc = subprocess.run(
         [str(python), "-c", SCRIPT, str(ROOT)],
-        cwd=work, capture_output=True, text=True, timeout=900,
+        cwd=work,
+        capture_output=True,
+        text=True,
+        timeout=900,
     )
     assert proc.returncode == 0, proc.stderr[-3000:]
     import json

@@ -6,8 +6,8 @@ Usage::
     python scripts/render_maps.py --rebuild  # first regenerate the generated maps
     python scripts/render_maps.py --check    # exit 1 if files are stale (writes nothing)
 
-The generated maps are ``paper_50x50`` (:func:`iacodwa_gym.generators.paper_50x50_map`) and
-``indoor_lab`` (:func:`iacodwa_gym.generators.write_indoor_lab`); both are seeded, so a
+The generated maps are ``paper_50x50`` (:func:`iacodwa_gym.maps.shipped.paper_50x50_map`) and
+``indoor_lab`` (:func:`iacodwa_gym.maps.shipped.write_indoor_lab`); both are seeded, so a
 rebuild reproduces the committed files.
 """
 

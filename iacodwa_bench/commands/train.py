@@ -1,4 +1,4 @@
-"""Train a PPO or SAC policy on IndoorAGV-v0 (hyperparameters in configs/<algo>.yml).
+"""Train a PPO or SAC policy on IndoorAGV-v0 (hyperparameters in iacodwa_bench/configs/<algo>.yml).
 
     python scripts/train.py --algo ppo --timesteps 300000 --n-envs 2 --out runs/ppo
     python scripts/train.py --algo sac --env-kwargs map=caves map_size=20 --out runs/sac
@@ -35,7 +35,11 @@ def build_parser() -> argparse.ArgumentParser:
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     p.add_argument("--algo", required=True, choices=["ppo", "sac"])
-    p.add_argument("--config", type=Path, help="YAML file (default: configs/<algo>.yml)")
+    p.add_argument(
+        "--config",
+        type=Path,
+        help="YAML file (default: the shipped iacodwa_bench/configs/<algo>.yml)",
+    )
     p.add_argument("--env-id", default=ENV_ID, help="the config entry to use")
     p.add_argument(
         "--env-kwargs",

@@ -185,7 +185,7 @@ def _finish(
         if pair is not None:
             meta = MapMeta(
                 name=f"{family}-{rows}x{cols}",
-                source=f"iacodwa_gym.generators.{family}({args})",
+                source=f"iacodwa_gym.maps.generators.{family}({args})",
                 licence=LICENCE,
                 start=pair[0],
                 goal=pair[1],
