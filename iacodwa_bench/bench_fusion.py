@@ -31,6 +31,7 @@ import numpy as np
 
 import iacodwa_gym  # noqa: F401  (registers the env)
 from iacodwa_bench.rollout import rollout
+from iacodwa_bench.summary import stats
 from iacodwa_gym.maps.generators import GENERATOR_FAMILIES
 from iacodwa_gym.registration import ENV_ID
 from planners.policies import make_policy
@@ -142,24 +143,24 @@ def play(
         env.close()
 
 
-def summarise(episodes: list[dict[str, Any]]) -> dict[str, Any]:
-    """Success / collisions / length ratio / turns over a list of episodes of one policy."""
+def summarise_quality(episodes: list[dict[str, Any]]) -> dict[str, Any]:
+    """Success / collisions / length ratio / turns over a list of episodes of one policy
+    (means and worst values through :func:`iacodwa_bench.summary.stats`)."""
     ok = [e for e in episodes if e["success"]]
-    ratios = np.array([e["length_ratio"] for e in ok], dtype=float)
-    body = np.array([e["body_length_ratio"] for e in ok], dtype=float)
-    turns = np.array([e["turns"] for e in ok], dtype=float)
+    ratio = stats((e["length_ratio"] for e in ok), empty=math.nan)
+    body = stats((e["body_length_ratio"] for e in ok), empty=math.nan)
     return {
         "episodes": len(episodes),
         "successes": len(ok),
         "collisions": sum(e["collision"] for e in episodes),
-        "ratio_mean": float(ratios.mean()) if len(ok) else math.nan,
-        "ratio_max": float(ratios.max()) if len(ok) else math.nan,
-        "within_8pct": int(np.sum(ratios <= TARGET_LENGTH_RATIO)),
-        "body_ratio_mean": float(body.mean()) if len(ok) else math.nan,
-        "body_ratio_max": float(body.max()) if len(ok) else math.nan,
-        "body_within_8pct": int(np.sum(body <= TARGET_LENGTH_RATIO)),
-        "turns_mean": float(turns.mean()) if len(ok) else math.nan,
-        "wall_mean_s": float(np.mean([e["wall_time_s"] for e in episodes])),
+        "ratio_mean": ratio["mean"],
+        "ratio_max": ratio["worst"],
+        "within_8pct": int(sum(e["length_ratio"] <= TARGET_LENGTH_RATIO for e in ok)),
+        "body_ratio_mean": body["mean"],
+        "body_ratio_max": body["worst"],
+        "body_within_8pct": int(sum(e["body_length_ratio"] <= TARGET_LENGTH_RATIO for e in ok)),
+        "turns_mean": stats((e["turns"] for e in ok), empty=math.nan)["mean"],
+        "wall_mean_s": stats(e["wall_time_s"] for e in episodes)["mean"],
     }
 
 
@@ -202,7 +203,9 @@ def quality(
     table: dict[str, dict[str, Any]] = {}
     for label in list(maps) + list(families):
         table[label] = {
-            pol: summarise([e for e in episodes if e["map"] == label and e["policy"] == pol])
+            pol: summarise_quality(
+                [e for e in episodes if e["map"] == label and e["policy"] == pol]
+            )
             for pol in policies
         }
     return {

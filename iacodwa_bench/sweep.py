@@ -19,10 +19,9 @@ from __future__ import annotations
 from multiprocessing import Pool
 from typing import Any
 
-import numpy as np
-
 from iacodwa_bench.bench_fusion import SHIPPED, play
 from iacodwa_bench.evaluation import EpisodeSpec, run_episode
+from iacodwa_bench.summary import stats
 
 TABLES = {
     "table3": {"map": "aco_classic_20x20", "start": (1.5, 0.5), "goal": (18.5, 18.5)},
@@ -53,7 +52,7 @@ def cases(overrides: dict[str, Any]) -> list[tuple[str, str, str, int, dict[str,
     return out
 
 
-def summary(episodes: list[dict[str, Any]]) -> dict[str, Any]:
+def summarise_sweep(episodes: list[dict[str, Any]]) -> dict[str, Any]:
     """Per part and policy: goals, collisions, re-plans, lengths, turns, time."""
     out: dict[str, Any] = {}
     for part in ("qbot2e", *TABLES):
@@ -67,20 +66,17 @@ def summary(episodes: list[dict[str, Any]]) -> dict[str, Any]:
                 "goals": len(ok),
                 "collisions": sum(bool(e["collision"]) for e in eps),
                 "replans": sum(int(e.get("replans", 0)) for e in eps),
-                "turns_mean": float(np.mean([e["turns"] for e in ok])) if ok else None,
-                "time_s_mean": float(np.mean([e["time_s"] for e in ok])) if ok else None,
+                "turns_mean": stats(e["turns"] for e in ok)["mean"],
+                "time_s_mean": stats(e["time_s"] for e in ok)["mean"],
             }
             if part == "qbot2e":
-                ratios = np.array([e["length_ratio"] for e in ok])
-                row["point_ratio_mean"] = float(ratios.mean()) if ok else None
-                row["within_8pct_point"] = int(np.sum(ratios <= 1.08))
-                row["within_8pct_body"] = int(
-                    np.sum(np.array([e["body_length_ratio"] for e in ok]) <= 1.08)
-                )
+                row["point_ratio_mean"] = stats(e["length_ratio"] for e in ok)["mean"]
+                row["within_8pct_point"] = int(sum(e["length_ratio"] <= 1.08 for e in ok))
+                row["within_8pct_body"] = int(sum(e["body_length_ratio"] <= 1.08 for e in ok))
             else:
-                lengths = [e["path_length"] for e in ok]
-                row["length_best"] = float(min(lengths)) if ok else None
-                row["length_mean"] = float(np.mean(lengths)) if ok else None
+                lengths = stats(e["path_length"] for e in ok)
+                row["length_best"] = lengths["best"]
+                row["length_mean"] = lengths["mean"]
             out[f"{part}/{policy}"] = row
     return out
 
@@ -90,4 +86,4 @@ def sweep(overrides: dict[str, Any], workers: int = 2) -> dict[str, Any]:
     ``{"overrides", "summary"}`` document ``scripts/sweep_fusion.py`` prints."""
     with Pool(max(1, workers)) as pool:
         episodes = pool.map(_episode, cases(overrides))
-    return {"overrides": overrides, "summary": summary(episodes)}
+    return {"overrides": overrides, "summary": summarise_sweep(episodes)}

@@ -29,7 +29,7 @@ def run_trials(
     Returns:
         ``{"planner", "map", "start", "goal", "params", "runs": [{"seed", "status", "length",
         "turns", "iterations_to_best", "time_s", "path", "key_nodes", "history"}, ...],
-        "summary"}`` (see :func:`summarize`); lengths in metres, times in seconds.
+        "summary"}`` (see :func:`summarise_trials`); lengths in metres, times in seconds.
     """
     if isinstance(runs, bool) or not isinstance(runs, int) or runs < 1:
         raise ValueError(f"runs must be a positive integer, got {runs!r}")
@@ -64,11 +64,11 @@ def run_trials(
         "goal": [float(v) for v in np.asarray(goal, dtype=float)],
         "params": used,
         "runs": records,
-        "summary": summarize(records),
+        "summary": summarise_trials(records),
     }
 
 
-def summarize(records: list[dict[str, Any]]) -> dict[str, Any]:
+def summarise_trials(records: list[dict[str, Any]]) -> dict[str, Any]:
     """Best / worst / mean of length, turns, iterations to best and time over found runs.
 
     "Best" is the smallest value, "worst" the largest (as in the article's Table 1).

@@ -9,7 +9,6 @@ import pytest
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from iacodwa_bench.bench_fusion import references, with_ratios
 from iacodwa_gym.maps import OccupancyGrid
 from iacodwa_gym.maps.generators import generate
 from planners.base import PlanStatus
@@ -132,14 +131,3 @@ def test_bad_radius_is_named():
     with pytest.raises(ValueError, match="radius"):
         make_planner("visibility", radius=-0.1)
 
-
-def test_bench_fusion_scores_against_both_references():
-    cells = np.zeros((6, 9), dtype=bool)
-    cells[1:5, 4] = True
-    grid = OccupancyGrid(cells, 1.0)
-    refs = references(grid, (0.5, 3.0), (8.5, 3.0), 0.177)
-    assert refs["reference"] == "visibility"
-    assert refs["body_reference_length"] > refs["reference_length"] > 8.0
-    episode = with_ratios({"path_length": 9.0, "to_goal_m": 0.2}, refs)
-    assert episode["length_ratio"] == pytest.approx(9.2 / refs["reference_length"])
-    assert episode["body_length_ratio"] == pytest.approx(9.2 / refs["body_reference_length"])

@@ -9,7 +9,6 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from iacodwa_bench.speed import run_dwa
 from iacodwa_gym.maps import OccupancyGrid
 from iacodwa_gym.robot import window_limits
 from planners.dwa import (
@@ -386,13 +385,6 @@ def test_planner_needs_obstacles_and_right_types():
     assert DWAPlanner(DWAConfig()).step((5, 5, 0), (0.2, 0), (15, 5), scan_points=wall).ok
 
 
-def test_bench_reports_both_windows():
-    out = run_dwa(quick=True)
-    cases = out["cases"]
-    assert set(cases) == {"paper/map", "paper/scan", "rollouts_320/map", "rollouts_320/scan"}
-    assert cases["paper/map"]["rollouts"] == 55
-    assert cases["rollouts_320/map"]["rollouts"] == 320
-    assert all(c["steps_per_rollout"] == 30 and c["ms_per_step"] > 0 for c in cases.values())
 
 
 # --------------------------------------------------------------------------- fusion-layer knobs

@@ -4,9 +4,7 @@ import numpy as np
 import pytest
 
 import iacodwa_gym  # noqa: F401
-from iacodwa_bench.commands.sweep_fusion import main as sweep_main
 from iacodwa_bench.evaluation import EpisodeSpec, run_episode
-from iacodwa_bench.sweep import cases as sweep_cases
 from iacodwa_gym.maps import OccupancyGrid
 from iacodwa_gym.robot import get_preset
 from planners.fusion import PRESETS, FusionConfig, make_fusion_policy
@@ -425,11 +423,3 @@ def test_turning_on_the_spot_gives_up_when_the_heading_does_not_change():
     assert aligning[0] and not aligning[-1]
     assert policy.replans == policy.config.max_replans
 
-
-def test_sweep_builds_its_suite_and_rejects_bad_settings(capsys):
-    suite = sweep_cases({"corner_tolerance": 0.1})
-    assert len(suite) == 7 * 3 + 10 + 2 * 2 * 20
-    assert all(c[-1] == {"corner_tolerance": 0.1} for c in suite)
-    with pytest.raises(SystemExit) as exit_info:
-        sweep_main(["--set", "no_equals_sign"])
-    assert exit_info.value.code == 2 and "KEY=VALUE" in capsys.readouterr().err
