@@ -2,8 +2,9 @@
 
 ``python scripts/bench_fusion.py [--quick]`` (or ``scripts/benchmark.py --suite fusion``),
 :func:`run`:
-wall time of full ``iacodwa`` episodes on ``paper_50x50`` (target <= 2 s) with a breakdown
-(global planning, DWA steps, env steps), and the quality of ``iacodwa`` and ``acodwa`` on
+wall time of full ``iacodwa-plus`` episodes on ``paper_50x50`` (target <= 2 s) with a
+breakdown (global planning, DWA steps, env steps), and the quality of ``iacodwa``,
+``iacodwa-plus`` and ``acodwa`` on
 ``aco_classic_20x20`` and ``paper_50x50``.
 
 ``python scripts/bench_fusion.py --tables [--seeds 3] [--generated 10] [--json FILE]``,
@@ -23,17 +24,18 @@ start / goal that ``reset`` returned. Lengths are metres, times seconds.
 from __future__ import annotations
 
 import math
-import sys
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
 import iacodwa_gym  # noqa: F401  (registers the env)
+from iacodwa_bench.progress import Progress
 from iacodwa_bench.rollout import rollout
 from iacodwa_bench.summary import stats
 from iacodwa_gym.maps.generators import GENERATOR_FAMILIES
 from iacodwa_gym.registration import ENV_ID
+from planners.fusion import FusionConfig, FusionPolicy
 from planners.policies import make_policy
 from planners.registry import make_planner
 
@@ -46,7 +48,7 @@ SHIPPED = (
     "iqaco_map_base_30",
     "winsleo_improved_ant_20x20",
 )
-POLICIES = ("iacodwa", "acodwa", "astar-dwa", "theta-dwa", "dwa")
+POLICIES = ("iacodwa", "iacodwa-plus", "acodwa", "astar-dwa", "theta-dwa", "dwa")
 TARGET_EPISODE_S = 2.0
 TARGET_LENGTH_RATIO = 1.08
 
@@ -88,14 +90,15 @@ def with_ratios(episode: dict[str, Any], refs: dict[str, Any]) -> dict[str, Any]
 
 
 def play(
-    policy: str,
+    policy: str | FusionConfig,
     env_kwargs: dict[str, Any],
     seed: int,
     policy_kwargs: dict[str, Any] | None = None,
     reference: bool = True,
     profile: bool = False,
 ) -> dict[str, Any]:
-    """One episode; its metrics, the reference length and (``profile``) a time breakdown."""
+    """One episode of ``policy`` (a registry name, or a ``FusionConfig`` played as a
+    ``FusionPolicy``); its metrics, the reference length and (``profile``) a time breakdown."""
     env = gym.make(ENV_ID, **env_kwargs)
     refs: dict[str, Any] = {
         "reference_length": math.nan,
@@ -105,18 +108,19 @@ def play(
 
     def plan_references(obs: Any, info: dict[str, Any]) -> None:
         if reference:
-            refs.update(
-                references(info["grid"], info["start"], info["goal"], info["robot"].radius)
-            )
+            refs.update(references(info["grid"], info["start"], info["goal"], info["robot"].radius))
 
     try:
-        pol = make_policy(policy, seed=seed, **(policy_kwargs or {}))
+        if isinstance(policy, FusionConfig):
+            pol = FusionPolicy(policy, seed=seed)
+        else:
+            pol = make_policy(policy, seed=seed, **(policy_kwargs or {}))
         ep = rollout(env, pol, seed, on_reset=plan_references, profile=profile)
         info = ep.info
         goal = np.asarray(ep.goal, dtype=float)
         m = info["metrics"]
         out = {
-            "policy": policy,
+            "policy": policy if isinstance(policy, str) else "FusionConfig",
             "seed": seed,
             "success": bool(m["success"]),
             "collision": bool(m["collision"]),
@@ -173,7 +177,8 @@ def quality(
     robot: str = "qbot2e",
     progress: bool = False,
 ) -> dict[str, Any]:
-    """Per (map or family, policy): a summary; plus every episode."""
+    """Per (map or family, policy): a summary; plus every episode. With ``progress``, the
+    episodes are counted on stderr (a bar on a terminal, else a line every few episodes)."""
     cases: list[tuple[str, dict[str, Any], int]] = []
     for name in maps:
         cases += [(name, {"map": name, "robot": robot}, s) for s in range(seeds)]
@@ -183,6 +188,7 @@ def quality(
     episodes: list[dict[str, Any]] = []
     refs: dict[tuple[str, int], dict[str, Any]] = {}
     keys = ("reference_length", "reference", "body_reference_length")
+    bar = Progress(len(cases) * len(policies), "episodes", enabled=progress)
     for label, kwargs, seed in cases:
         for pol in policies:
             ep = play(pol, kwargs, seed, reference=(label, seed) not in refs)
@@ -191,15 +197,11 @@ def quality(
             refs[(label, seed)] = {k: ep[k] for k in keys}
             ep["map"] = label
             episodes.append(ep)
-            if progress:
-                print(
-                    f"{label} {seed} {pol}: {ep['reason']} {ep['path_length']:.2f} m"
-                    f" x{ep['length_ratio']:.3f} (body x{ep['body_length_ratio']:.3f})"
-                    f" {ep['turns']} turns"
-                    f" {ep['wall_time_s']:.2f} s",
-                    file=sys.stderr,
-                    flush=True,
-                )
+            bar.update(
+                note=f"{label} seed {seed} {pol}: {ep['reason']} {ep['path_length']:.2f} m"
+                f" x{ep['length_ratio']:.3f} (body x{ep['body_length_ratio']:.3f})"
+            )
+    bar.close()
     table: dict[str, dict[str, Any]] = {}
     for label in list(maps) + list(families):
         table[label] = {
@@ -243,10 +245,10 @@ def markdown(result: dict[str, Any]) -> str:
 
 
 def speed(repeats: int = 3) -> dict[str, Any]:
-    """Full ``iacodwa`` episodes on ``paper_50x50`` (qbot2e), wall time and breakdown."""
-    play("iacodwa", {"map": "paper_50x50"}, 0, reference=False)  # warm-up (numba caches)
+    """Full ``iacodwa-plus`` episodes on ``paper_50x50`` (qbot2e), wall time and breakdown."""
+    play("iacodwa-plus", {"map": "paper_50x50"}, 0, reference=False)  # warm-up (numba caches)
     runs = [
-        play("iacodwa", {"map": "paper_50x50"}, s, reference=False, profile=True)
+        play("iacodwa-plus", {"map": "paper_50x50"}, s, reference=False, profile=True)
         for s in range(repeats)
     ]
     walls = [r["wall_time_s"] for r in runs]
@@ -265,15 +267,17 @@ def speed(repeats: int = 3) -> dict[str, Any]:
     }
 
 
-def run(quick: bool = False) -> dict[str, Any]:
-    """Speed of a paper_50x50 episode, and quality on the two article-style maps."""
+def run(quick: bool = False, progress: bool = False) -> dict[str, Any]:
+    """Speed of a paper_50x50 episode, and quality on the two article-style maps (with
+    ``progress``, the quality episodes are counted on stderr)."""
     out: dict[str, Any] = {"episode_paper_50x50": speed(1 if quick else 3)}
     q = quality(
-        ("iacodwa", "acodwa"),
+        ("iacodwa", "iacodwa-plus", "acodwa"),
         ("aco_classic_20x20", "paper_50x50"),
         seeds=1 if quick else 3,
         families=(),
         generated=0,
+        progress=progress,
     )
     out["quality"] = q["table"]
     return out

@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from iacodwa_bench.progress import Progress
 from iacodwa_bench.summary import stats
 from iacodwa_gym.maps import OccupancyGrid, load_map
 from iacodwa_gym.maps.io import read_scen
@@ -234,16 +235,23 @@ def check_scenarios(map_path: Path, scen_path: Path, lines: int) -> dict[str, An
     }
 
 
-def bench_movingai(lines_per_map: int, workers: int = 1) -> dict[str, Any]:
-    """:func:`check_scenarios` on every scenario file of the shared Moving AI data."""
+def bench_movingai(lines_per_map: int, workers: int = 1, progress: bool = False) -> dict[str, Any]:
+    """:func:`check_scenarios` on every scenario file of the shared Moving AI data (with
+    ``progress``, one count per file on stderr)."""
     if not SHARED.is_dir():
         return {"skipped": f"{SHARED} not present"}
     jobs = [(m, s, lines_per_map) for m, s in scenario_files()]
-    if workers > 1:
-        with ProcessPoolExecutor(workers) as pool:
-            results = list(pool.map(check_scenarios, *zip(*jobs, strict=True)))
-    else:
-        results = [check_scenarios(*job) for job in jobs]
+    results = []
+    with Progress(len(jobs), "movingai scenario files", enabled=progress) as bar:
+        if workers > 1:
+            with ProcessPoolExecutor(workers) as pool:
+                for r in pool.map(check_scenarios, *zip(*jobs, strict=True)):
+                    results.append(r)
+                    bar.update(note=Path(r["scenario_file"]).name)
+        else:
+            for job in jobs:
+                results.append(check_scenarios(*job))
+                bar.update(note=job[1].name)
     out: dict[str, Any] = {
         Path(r["scenario_file"]).name.removesuffix(".scen").removesuffix(".map"): r for r in results
     }
@@ -254,16 +262,21 @@ def bench_movingai(lines_per_map: int, workers: int = 1) -> dict[str, Any]:
 
 
 def run(
-    quick: bool = False, movingai_lines: int = MOVINGAI_LINES, workers: int = 1
+    quick: bool = False,
+    movingai_lines: int = MOVINGAI_LINES,
+    workers: int = 1,
+    progress: bool = False,
 ) -> dict[str, Any]:
     """All figures as a JSON-ready dict (``quick``: 3 seeds, no corner cutting, 5 lines per
-    scenario file; ``movingai_lines`` 0: every line)."""
+    scenario file; ``movingai_lines`` 0: every line; ``progress``: counts on stderr)."""
     seeds = 3 if quick else 20
     t0 = time.perf_counter()
     maps = []
-    for cc in (False,) if quick else (False, True):
-        for name in MAPS:
+    settings = [(cc, name) for cc in ((False,) if quick else (False, True)) for name in MAPS]
+    with Progress(len(settings), "planner maps", enabled=progress, every=1) as bar:
+        for cc, name in settings:
             maps.append(bench_map(name, seeds, cc))
+            bar.update(note=f"{name}, corner cutting {'on' if cc else 'off'}")
     summary = [
         f"{m['map']} cc={m['corner_cutting']} {p} {k}: {v['measured']:.4g} (target {v['target']})"
         f" {'PASS' if v['pass'] else 'FAIL'}"
@@ -276,7 +289,7 @@ def run(
     return {
         "targets_summary": summary,
         "maps": maps,
-        "movingai": bench_movingai(5 if quick else movingai_lines, workers),
+        "movingai": bench_movingai(5 if quick else movingai_lines, workers, progress),
         "wall_time_s": time.perf_counter() - t0,
         "note": "lengths in metres; 'best'/'worst' are the min/max over seeded runs;"
         " reductions are (aco - iaco) / aco",

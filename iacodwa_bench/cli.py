@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import re
 from collections.abc import Sequence
 from typing import Any
 
@@ -33,7 +34,7 @@ def nonneg_int(text: str) -> int:
 
 
 def point(text: str) -> tuple[float, float]:
-    """``X,Y`` in metres, two finite numbers."""
+    """``X,Y`` in metres, two finite numbers (negative ones too: see :func:`join_points`)."""
     parts = text.split(",")
     try:
         if len(parts) != 2:
@@ -77,3 +78,64 @@ def key_value(text: str) -> tuple[str, Any]:
     except ValueError as err:
         raise argparse.ArgumentTypeError(str(err)) from None
     return key, value
+
+
+# --------------------------------------------------------------------- exit codes
+def exit_codes(failure: str) -> str:
+    """The ``--help`` epilog of a command: its exit codes (``failure``: what status 1 means)."""
+    return (
+        "exit status:\n"
+        "  0  done\n"
+        f"  1  the result is a failure: {failure}\n"
+        "  2  bad input (an argument, a file, an output path), with a one-line message"
+    )
+
+
+# --------------------------------------------------------------------- negative points
+_NUMBER = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
+
+
+def _is_number(text: str) -> bool:
+    return bool(_NUMBER.match(text.strip()))
+
+
+def join_points(argv: Sequence[str], options: Sequence[str] = ("--start", "--goal")) -> list[str]:
+    """``argv`` with every point option written as ``--start=X,Y``, so that a point typed as
+    ``--start -2.25,3.0`` or ``--start -2.25 3.0`` (two numbers) reaches the parser (which
+    otherwise takes ``-2.25,3.0`` for an option)."""
+    out: list[str] = []
+    args = list(argv)
+    i = 0
+    while i < len(args):
+        tok = args[i]
+        if tok in options and i + 1 < len(args):
+            nxt = args[i + 1]
+            parts = nxt.split(",")
+            if "," in nxt and all(_is_number(x) for x in parts if x.strip()):
+                out.append(f"{tok}={nxt}")
+                i += 2
+                continue
+            if i + 2 < len(args) and _is_number(nxt) and _is_number(args[i + 2]):
+                out.append(f"{tok}={nxt},{args[i + 2]}")
+                i += 3
+                continue
+        out.append(tok)
+        i += 1
+    return out
+
+
+def check_workers(workers: int, jobs: int) -> int:
+    """``workers`` clamped to ``jobs`` (no idle process is started).
+
+    Raises:
+        ValueError: more than ``4 x os.cpu_count()`` workers (a typo, not a machine).
+    """
+    import os
+
+    limit = 4 * (os.cpu_count() or 1)
+    if workers > limit:
+        raise ValueError(
+            f"--workers {workers} is more than 4 x the {os.cpu_count()} CPUs of this machine"
+            f" ({limit})"
+        )
+    return max(1, min(workers, jobs))

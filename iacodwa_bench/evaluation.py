@@ -6,15 +6,16 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from tqdm import tqdm
 
 import iacodwa_gym  # noqa: F401  (registers the env, in worker processes too)
+from iacodwa_bench.progress import Progress
 from iacodwa_bench.rollout import rollout
 from iacodwa_bench.summary import jsonable
 from iacodwa_gym.registration import ENV_ID
@@ -34,8 +35,9 @@ class EpisodeSpec:
 
 def run_episode(spec: EpisodeSpec) -> dict[str, Any]:
     """Play one episode; return its metrics (the final step's ``info["metrics"]``) and more:
-    ``return``, ``wall_time_s``, ``replans``, ``start``, ``goal``, ``global_path``,
-    ``key_nodes`` and, with ``spec.record_trajectory``, the (N, 3) ``trajectory``."""
+    ``timeout``, ``return``, ``wall_time_s``, ``replans``, ``model`` (when the spec names
+    one), ``start``, ``goal``, ``global_path``, ``key_nodes`` and, with
+    ``spec.record_trajectory``, the (N, 3) ``trajectory``."""
     env = gym.make(ENV_ID, **spec.env_kwargs)
     try:
         policy = make_policy(spec.policy, seed=spec.seed, **spec.policy_kwargs)
@@ -46,6 +48,7 @@ def run_episode(spec: EpisodeSpec) -> dict[str, Any]:
             {
                 "return": ep.total_reward,
                 "wall_time_s": ep.wall_time_s,
+                "timeout": ep.info["metrics"].get("reason") == "timeout",
                 "replans": int(getattr(policy, "replans", 0)),
                 "start": list(ep.start),
                 "goal": list(ep.goal),
@@ -53,6 +56,8 @@ def run_episode(spec: EpisodeSpec) -> dict[str, Any]:
                 "key_nodes": jsonable(policy.key_nodes),
             }
         )
+        if spec.policy_kwargs.get("model") is not None:
+            episode["model"] = str(spec.policy_kwargs["model"])
         if spec.record_trajectory:
             episode["trajectory"] = jsonable(np.asarray(ep.trajectory))
         return episode
@@ -60,36 +65,111 @@ def run_episode(spec: EpisodeSpec) -> dict[str, Any]:
         env.close()
 
 
-def parallel_map(fn: Callable[[Any], Any], items: Sequence[Any], workers: int) -> list[Any]:
-    """``[fn(x) for x in items]``, in ``workers`` processes when > 1 (order kept)."""
-    if workers <= 1 or len(items) <= 1:
-        return [fn(x) for x in items]
-    with ProcessPoolExecutor(max_workers=min(workers, len(items))) as pool:
-        return list(pool.map(fn, items))
+def parallel_map(
+    fn: Callable[[Any], Any],
+    items: Sequence[Any],
+    workers: int,
+    progress: bool = False,
+    desc: str = "tasks",
+) -> list[Any]:
+    """``[fn(x) for x in items]``, in ``workers`` processes when > 1 (order kept); with
+    ``progress``, counted on stderr under ``desc``."""
+    with Progress(len(items), desc, enabled=progress) as bar:
+        if workers <= 1 or len(items) <= 1:
+            results = []
+            for x in items:
+                results.append(fn(x))
+                bar.update()
+            return results
+        with ProcessPoolExecutor(max_workers=min(workers, len(items))) as pool:
+            results = []
+            for r in pool.map(fn, items):
+                results.append(r)
+                bar.update()
+            return results
+
+
+class EpisodesLost(RuntimeError):
+    """A worker process died (killed, out of memory): the episodes that finished are kept.
+
+    Attributes:
+        results: ``{index in specs: episode}`` of the episodes that finished.
+        lost: the indices of the episodes that did not.
+    """
+
+    def __init__(self, results: dict[int, dict[str, Any]], lost: list[int]) -> None:
+        super().__init__(f"a worker process died; {len(lost)} episode(s) lost")
+        self.results = results
+        self.lost = lost
 
 
 def evaluate(
-    specs: Sequence[EpisodeSpec], workers: int = 1, progress: bool = False
+    specs: Sequence[EpisodeSpec],
+    workers: int = 1,
+    progress: bool = False,
+    on_result: Callable[[int, dict[str, Any]], None] | None = None,
+    episode_fn: Callable[[EpisodeSpec], dict[str, Any]] | None = None,
 ) -> list[dict[str, Any]]:
     """Play every episode, serially or in ``workers`` processes; results keep the input order.
 
-    Each episode depends only on its spec, so parallel results equal serial ones.
+    Each episode depends only on its spec, so parallel results equal serial ones. With
+    ``progress``, a bar (a terminal) or lines (otherwise) on stderr. Worker processes are
+    started as needed, at most ``min(workers, len(specs))``.
+
+    Args:
+        on_result: called with (index in ``specs``, episode) as each episode finishes (in
+            the order they finish), e.g. to write it at once.
+        episode_fn: plays one spec (default :func:`run_episode`; picklable for workers).
+
+    Raises:
+        EpisodesLost: a worker process died; it holds the finished episodes and the lost ones.
     """
-    bar = tqdm(total=len(specs), desc="episodes", disable=not progress, leave=False)
-    results: list[dict[str, Any]] = []
+    fn = run_episode if episode_fn is None else episode_fn
+    bar = Progress(len(specs), "episodes", enabled=progress)
+    done: dict[int, dict[str, Any]] = {}
+
+    def finish(i: int, episode: dict[str, Any]) -> None:
+        done[i] = episode
+        if on_result is not None:
+            on_result(i, episode)
+        bar.update(note=_episode_note(episode))
+
     try:
-        if workers <= 1:
-            for spec in specs:
-                results.append(run_episode(spec))
-                bar.update()
+        if workers <= 1 or len(specs) <= 1:
+            for i, spec in enumerate(specs):
+                finish(i, fn(spec))
         else:
-            with ProcessPoolExecutor(max_workers=workers) as pool:
-                for result in pool.map(run_episode, specs):
-                    results.append(result)
-                    bar.update()
+            with ProcessPoolExecutor(max_workers=min(workers, len(specs))) as pool:
+                futures = {pool.submit(fn, spec): i for i, spec in enumerate(specs)}
+                pending = set(futures)
+                try:
+                    while pending:
+                        finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+                        for fut in sorted(finished, key=futures.__getitem__):
+                            if fut.exception() is None or not isinstance(
+                                fut.exception(), BrokenProcessPool
+                            ):
+                                finish(futures[fut], fut.result())
+                            else:
+                                raise fut.exception()
+                except BrokenProcessPool:
+                    for fut, i in futures.items():  # finished before the pool broke
+                        if i not in done and fut.done() and not fut.cancelled():
+                            if fut.exception() is None:
+                                finish(i, fut.result())
+                    lost = sorted(i for i in range(len(specs)) if i not in done)
+                    raise EpisodesLost(dict(done), lost) from None
+                except BaseException:
+                    for fut in pending:
+                        fut.cancel()
+                    raise
     finally:
         bar.close()
-    return results
+    return [done[i] for i in range(len(specs))]
+
+
+def _episode_note(episode: dict[str, Any]) -> str:
+    return f"{episode['policy']} seed {episode['seed']}: {episode['reason']}"
 
 
 _COLUMNS = (
@@ -103,17 +183,36 @@ _COLUMNS = (
 )
 
 
+#: End reasons of the env; a reason not among these gets a column of its own.
+_KNOWN_REASONS = ("goal", "collision", "timeout")
+
+
 def format_table(summary: dict[str, dict[str, Any]]) -> str:
-    """A plain-text table: per policy the best, mean and worst over successful episodes."""
-    header = ["policy", "stat", "success", "collisions"] + [c[0] for c in _COLUMNS]
+    """A plain-text table: per policy the counts (success, collisions, timeouts and any other
+    end reason) and the best, mean and worst over successful episodes; under it, the model
+    file of every policy that names one."""
+    extra = sorted(
+        {r for row in summary.values() for r in row.get("reasons", {}) if r not in _KNOWN_REASONS}
+    )
+    counts = [("timeouts", "timeout")] + [(r, r) for r in extra]
+    header = ["policy", "stat", "success", "collisions"] + [c[0] for c in counts]
+    header += [c[0] for c in _COLUMNS]
+    n_counts = 2 + len(counts)
     rows = [header]
     for name, row in summary.items():
+        reasons = row.get("reasons", {})
         for i, stat in enumerate(("best", "mean", "worst")):
             cells = [name if i == 0 else "", stat]
             if i == 0:
                 cells += [f"{row['successes']}/{row['episodes']}", str(row["collisions"])]
+                cells += [
+                    str(row.get("timeouts", reasons.get("timeout", 0)))
+                    if key == "timeout"
+                    else str(reasons.get(key, 0))
+                    for _, key in counts
+                ]
             else:
-                cells += ["", ""]
+                cells += [""] * n_counts
             for _, key, scale, fmt in _COLUMNS:
                 value = row[key][stat]
                 cells.append("-" if math.isnan(value) else fmt.format(value * scale))
@@ -124,4 +223,8 @@ def format_table(summary: dict[str, dict[str, Any]]) -> str:
         for r in rows
     ]
     lines.insert(1, "-" * len(lines[0]))
+    for name, row in summary.items():
+        if row.get("model") is not None:
+            models = row["model"] if isinstance(row["model"], list) else [row["model"]]
+            lines.append(f"{name}: model {', '.join(models)}")
     return "\n".join(lines)

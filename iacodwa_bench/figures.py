@@ -17,6 +17,7 @@ import gymnasium as gym
 import numpy as np
 
 import iacodwa_gym  # noqa: F401  (registers the env)
+from iacodwa_bench.progress import Progress
 from iacodwa_bench.rollout import rollout
 from iacodwa_gym.maps import OccupancyGrid
 from iacodwa_gym.metrics import path_length
@@ -34,6 +35,27 @@ COLOURS = (
     "tab:olive",
     "tab:cyan",
 )
+
+
+#: Where a legend goes: to the right of its axes, outside the map (never over it).
+LEGEND_RIGHT = {"loc": "upper left", "bbox_to_anchor": (1.02, 1.0), "borderaxespad": 0.0}
+#: Or below its axes (for rows of panels).
+LEGEND_BELOW = {"loc": "upper center", "bbox_to_anchor": (0.5, -0.14), "borderaxespad": 0.0}
+
+
+def plural(n: float, word: str) -> str:
+    """``"1 turn"``, ``"2 turns"``, ``"1.5 turns"``."""
+    text = f"{n:g}" if isinstance(n, float) else str(n)
+    return f"{text} {word}" + ("" if n == 1 else "s")
+
+
+def map_title(grid: OccupancyGrid, fallback: Any = "") -> str:
+    """The map's name (``grid.meta.name``), else the stem of ``fallback`` (a file or name):
+    never a full file path."""
+    name = grid.meta.name if grid.meta is not None else ""
+    if not name and fallback:
+        name = Path(str(fallback)).stem
+    return name or "map"
 
 
 def draw_grid(ax: Any, grid: OccupancyGrid, cmap: str = "Greys", vmax: float = 1.4) -> None:
@@ -91,26 +113,35 @@ def plot_episodes(
     _, info = env.reset(seed=seed)
     env.close()
     grid = info["grid"]
-    fig, ax = plt.subplots(figsize=(7, 7 * grid.height / max(grid.width, 1) + 0.5))
+    fig, ax = plt.subplots(figsize=(10, 6.5 * grid.height / max(grid.width, 1) + 0.8))
     draw_grid(ax, grid)
     for colour, ep in zip(COLOURS, episodes):
-        label = f"{ep['policy']} ({ep['reason']}, {ep['path_length']:.1f} m, {ep['turns']} turns)"
+        name = ep["policy"]
+        label = f"{name} ({ep['reason']}, {ep['path_length']:.1f} m, {plural(ep['turns'], 'turn')})"
         gp = np.asarray(ep.get("global_path") or np.zeros((0, 2)))
         if len(gp):
-            ax.plot(gp[:, 0], gp[:, 1], "--", color=colour, lw=1, alpha=0.8)
+            ax.plot(
+                gp[:, 0],
+                gp[:, 1],
+                "--",
+                color=colour,
+                lw=1,
+                alpha=0.8,
+                label=f"{name}: global path",
+            )
         kn = np.asarray(ep.get("key_nodes") or np.zeros((0, 2)))
         if len(kn):
-            ax.plot(kn[:, 0], kn[:, 1], "*", color=colour, ms=9)
+            ax.plot(kn[:, 0], kn[:, 1], "*", color=colour, ms=9, label=f"{name}: key nodes")
         traj = np.asarray(ep.get("trajectory") or np.zeros((0, 2)))
         if len(traj):
             ax.plot(traj[:, 0], traj[:, 1], "-", color=colour, lw=2, label=label)
     start, goal = np.asarray(info["start"]), np.asarray(info["goal"])
     ax.plot(*start, "o", color="black", ms=8, label="start")
     ax.plot(*goal, "X", color="black", ms=9, label="goal")
-    ax.legend(loc="upper left", fontsize=8, framealpha=0.9)
-    ax.set_title(f"{env_kwargs.get('map', 'default map')}, seed {seed}")
+    ax.legend(fontsize=8, **LEGEND_RIGHT)
+    ax.set_title(f"{map_title(grid, env_kwargs.get('map'))}, seed {seed}")
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    fig.savefig(path, dpi=120, bbox_inches="tight")
     plt.close(fig)
 
 
@@ -121,8 +152,20 @@ def record_video(
     path: Path,
     policy_kwargs: dict[str, Any] | None = None,
     fps: int = 10,
+    progress: bool = False,
 ) -> int:
-    """Render one episode to ``path`` (.gif with pillow; .mp4 needs imageio-ffmpeg).
+    """Render one episode to ``path`` (.gif with pillow; .mp4 needs the ``video`` extra:
+    imageio and imageio-ffmpeg). Each frame shows the policy's global path and a caption
+    (policy, step, time, return).
+
+    Args:
+        policy_name: a registered policy.
+        env_kwargs: the env's keywords.
+        seed: the reset seed.
+        path: the .gif or .mp4 file.
+        policy_kwargs: the policy's keywords.
+        fps: frames per second.
+        progress: count the rendered steps on stderr.
 
     Returns:
         The number of frames written.
@@ -130,12 +173,15 @@ def record_video(
     suffix = path.suffix.lower()
     if suffix not in (".gif", ".mp4"):
         raise ValueError(f"--video: use a .gif or .mp4 file name, got {path.name!r}")
-    env = gym.make(ENV_ID, render_mode="rgb_array", **env_kwargs)
+    env = _Captioned(gym.make(ENV_ID, render_mode="rgb_array", **env_kwargs), policy_name)
     policy = make_policy(policy_name, seed=seed, **(policy_kwargs or {}))
-    try:
-        frames = rollout(env, policy, seed, render=True, overlay=True).frames
-    finally:
-        env.close()
+    with Progress(None, f"video {path.name}: steps", enabled=progress, every=100) as bar:
+        env.on_step = bar.update
+        try:
+            frames = rollout(env, policy, seed, render=True, overlay=True).frames
+        finally:
+            env.close()
+        bar.line(f"{len(frames)} frames")
     if suffix == ".gif":
         from PIL import Image
 
@@ -150,17 +196,57 @@ def record_video(
     return len(frames)
 
 
+class _Captioned(gym.Wrapper):
+    """Sets the env's frame caption (policy, step, time, return) after reset and every step,
+    through the env's public ``set_caption``."""
+
+    def __init__(self, env: gym.Env, policy_name: str) -> None:
+        super().__init__(env)
+        self.policy_name = policy_name
+        self.on_step: Any = None
+        self._set = env.get_wrapper_attr("set_caption")
+        self._steps, self._return, self._dt = 0, 0.0, 0.1
+
+    def reset(self, **kwargs: Any):
+        obs, info = self.env.reset(**kwargs)
+        self._steps, self._return, self._dt = 0, 0.0, float(info.get("dt", 0.1))
+        self._caption()
+        return obs, info
+
+    def step(self, action: Any):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        self._steps += 1
+        self._return += float(reward)
+        self._caption(info.get("reason", "") if terminated or truncated else "")
+        if self.on_step is not None:
+            self.on_step()
+        return obs, reward, terminated, truncated, info
+
+    def _caption(self, end: str = "") -> None:
+        text = (
+            f"{self.policy_name}  step {self._steps}  t {self._steps * self._dt:.1f} s"
+            f"  return {self._return:.1f}" + (f"  {end}" if end else "")
+        )
+        self._set(text)
+
+
 def plot_report(grid: Any, report: dict[str, Any], out: Path) -> None:
     """Map with every run's path (the best in bold) and key nodes; convergence curves."""
     plt = pyplot()
-    fig, (ax, axc) = plt.subplots(1, 2, figsize=(12, 5.5))
+    curves = [r for r in report["runs"] if r["history"]]
+    if curves:
+        fig, (ax, axc) = plt.subplots(1, 2, figsize=(14, 5.5), width_ratios=(1.35, 1))
+    else:  # not an iterative planner: no convergence panel
+        fig, ax = plt.subplots(figsize=(8.5, 5.5))
+        axc = None
     draw_grid(ax, grid)
     found = [r for r in report["runs"] if r["status"] == "found"]
     best = min(found, key=lambda r: r["length"]) if found else None
-    for r in found:
+    others = [r for r in found if r is not best]
+    for i, r in enumerate(others):
         p = np.asarray(r["path"])
-        if r is not best:
-            ax.plot(p[:, 0], p[:, 1], color="tab:blue", alpha=0.25, lw=1)
+        label = plural(len(others), "other run") if i == 0 else None
+        ax.plot(p[:, 0], p[:, 1], color="tab:blue", alpha=0.25, lw=1, label=label)
     if best is not None:
         p = np.asarray(best["path"])
         ax.plot(
@@ -168,7 +254,8 @@ def plot_report(grid: Any, report: dict[str, Any], out: Path) -> None:
             p[:, 1],
             color="tab:red",
             lw=2,
-            label=f"best: {best['length']:.3f} m, {best['turns']} turns (seed {best['seed']})",
+            label=f"best: {best['length']:.3f} m, {plural(best['turns'], 'turn')}"
+            f" (seed {best['seed']})",
         )
         k = np.asarray(best["key_nodes"])
         if len(k):
@@ -176,21 +263,20 @@ def plot_report(grid: Any, report: dict[str, Any], out: Path) -> None:
     ax.plot(*report["start"], "o", color="tab:green", ms=8, label="start")
     ax.plot(*report["goal"], "s", color="tab:purple", ms=8, label="goal")
     cc = report["params"].get("corner_cutting", False)
-    ax.set_title(f"{report['planner']} on {report['map']} (corner cutting {'on' if cc else 'off'})")
-    ax.legend(loc="best", fontsize=8)
-    curves = [r for r in report["runs"] if r["history"]]
-    for r in curves:
-        h = np.array([np.nan if v is None else v for v in r["history"]], dtype=float)
-        axc.plot(np.arange(1, len(h) + 1), h, lw=1, alpha=0.7)
-    axc.set_title("convergence: best grid-path length per iteration")
-    axc.set_xlabel("iteration")
-    axc.set_ylabel("length / m")
-    if not curves:
-        axc.text(
-            0.5, 0.5, "not an iterative planner", ha="center", va="center", transform=axc.transAxes
+    name = map_title(grid, report.get("map"))
+    ax.set_title(f"{report['planner']} on {name} (corner cutting {'on' if cc else 'off'})")
+    ax.legend(fontsize=8, **LEGEND_RIGHT)
+    if axc is not None:
+        for r in curves:
+            h = np.array([np.nan if v is None else v for v in r["history"]], dtype=float)
+            axc.plot(np.arange(1, len(h) + 1), h, lw=1, alpha=0.7)
+        axc.set_title(
+            f"convergence: best grid-path length per iteration ({plural(len(curves), 'run')})"
         )
+        axc.set_xlabel("iteration")
+        axc.set_ylabel("length / m")
     fig.tight_layout()
-    fig.savefig(out, dpi=110)
+    fig.savefig(out, dpi=110, bbox_inches="tight")
     plt.close(fig)
 
 
@@ -244,27 +330,30 @@ def gradient_figures(
     plt = pyplot()
     written = []
     # Figure 6: the best path of each gradient step.
-    fig, axes = plt.subplots(1, 4, figsize=(16, 4.4))
+    fig, axes = plt.subplots(1, 4, figsize=(16, 5.4))
     for ax, label in zip(axes, ("Experiment 1", "Experiment 2", "Experiment 3", "IACO")):
         draw_grid(ax, grid)
         best = _best_run(reports[label])
         title = label
         if best is not None:
             p = np.asarray(best["path"])
-            ax.plot(p[:, 0], p[:, 1], "-", color="tab:red", lw=2)
+            ax.plot(p[:, 0], p[:, 1], "-", color="tab:red", lw=2, label="best path")
             if label == "IACO":
                 kn = np.asarray(best["key_nodes"])
-                ax.plot(kn[:, 0], kn[:, 1], "*", color="tab:blue", ms=10)
-            title += f": {best['length']:.2f} m, {best['turns']} turns (seed {best['seed']})"
-        ax.plot(*start, "o", color="black", ms=7)
-        ax.plot(*goal, "X", color="black", ms=8)
+                ax.plot(kn[:, 0], kn[:, 1], "*", color="tab:blue", ms=10, label="key nodes")
+            title += (
+                f":\n{best['length']:.2f} m, {plural(best['turns'], 'turn')} (seed {best['seed']})"
+            )
+        ax.plot(*start, "o", color="black", ms=7, label="start")
+        ax.plot(*goal, "X", color="black", ms=8, label="goal")
         ax.set_title(title, fontsize=9)
-    fig.suptitle("Figure 6 (ours): best path of each gradient step, aco_classic_20x20")
+        ax.legend(fontsize=7, ncols=2, **LEGEND_BELOW)
+    fig.suptitle(f"Figure 6 (ours): best path of each gradient step, {map_title(grid)}")
     fig.tight_layout()
     written.append(save_figure(fig, out, "fig6_gradient_paths.png"))
 
     # Figure 7(a): the best path of every algorithm; 7(b): convergence.
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(13, 5.6))
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(13, 6.6))
     draw_grid(ax, grid)
     for colour, (label, _) in zip(COLOURS, rows):
         best = _best_run(reports[label])
@@ -277,11 +366,11 @@ def gradient_figures(
             "-",
             color=colour,
             lw=1.8,
-            label=f"{label} ({best['length']:.2f} m, {best['turns']} turns)",
+            label=f"{label} ({best['length']:.2f} m, {plural(best['turns'], 'turn')})",
         )
-    ax.plot(*start, "o", color="black", ms=7)
-    ax.plot(*goal, "X", color="black", ms=8)
-    ax.legend(fontsize=7, loc="lower left", framealpha=0.9)
+    ax.plot(*start, "o", color="black", ms=7, label="start")
+    ax.plot(*goal, "X", color="black", ms=8, label="goal")
+    ax.legend(fontsize=7, ncols=2, **LEGEND_BELOW)
     ax.set_title("(a) best path of each algorithm")
     for colour, (label, name) in zip(COLOURS, rows):
         if name in ("astar", "theta"):
@@ -335,32 +424,41 @@ def dwa_figures(
         indices = [p[0] for p in panels] + [
             i for i in range(len(variants)) if i not in [p[0] for p in panels]
         ]
-        fig, axes = plt.subplots(1, len(indices), figsize=(4.6 * len(indices), 4.9))
+        fig, axes = plt.subplots(1, len(indices), figsize=(4.6 * len(indices), 5.9))
         for ax, index in zip(axes, indices):
             label = variants[index][0]
             fig_name = next((name for i, name in panels if i == index), "extra")
             runs = [r for r in results if r["task"] == task and r["variant"] == label]
             draw_grid(ax, grid)
+            labelled: set[bool] = set()
             for r in runs:
                 if r["nominal_heading"]:
                     continue
                 p = r["poses"]
+                kind = bool(r["reached"])
                 ax.plot(
                     p[:, 0],
                     p[:, 1],
                     "-",
                     lw=0.7,
                     alpha=0.5,
-                    color="tab:green" if r["reached"] else "tab:orange",
+                    color="tab:green" if kind else "tab:orange",
+                    label=None
+                    if kind in labelled
+                    else ("random heading: reached" if kind else "random heading: not reached"),
                 )
+                labelled.add(kind)
             nominal = next(r for r in runs if r["nominal_heading"])
             p = nominal["poses"]
-            ax.plot(p[:, 0], p[:, 1], "-", lw=2.2, color="tab:red")
+            ax.plot(p[:, 0], p[:, 1], "-", lw=2.2, color="tab:red", label="nominal run")
             if nominal["key_nodes"] is not None:
                 kn = nominal["key_nodes"]
-                ax.plot(kn[:, 0], kn[:, 1], "--*", color="tab:blue", lw=0.8, ms=8)
-            ax.plot(*start, "o", color="black", ms=7)
-            ax.plot(*goal, "X", color="black", ms=8)
+                ax.plot(
+                    kn[:, 0], kn[:, 1], "--*", color="tab:blue", lw=0.8, ms=8, label="key nodes"
+                )
+            ax.plot(*start, "o", color="black", ms=7, label="start")
+            ax.plot(*goal, "X", color="black", ms=8, label="goal")
+            ax.legend(fontsize=7, ncols=2, **LEGEND_BELOW)
             drawn = [r for r in runs if not r["nominal_heading"]]
             reached = sum(r["reached"] for r in drawn)
             state = "reached" if nominal["reached"] else "NOT reached"
@@ -397,7 +495,7 @@ def fusion_figure(
 ) -> str:
     """Figure 10 or 11: the best run of each row of ``by_label`` (label -> episodes)."""
     plt = pyplot()
-    fig, axes = plt.subplots(1, 4, figsize=(20, 5.4))
+    fig, axes = plt.subplots(1, 4, figsize=(20, 6.6))
 
     def traj(ax: Any, label: str, colour: str, lw: float = 2.0, show_global: bool = False):
         e = _best_episode(by_label[label])
@@ -406,7 +504,7 @@ def fusion_figure(
         p = np.asarray(e["trajectory"])
         state = "" if e["success"] else f", NOT reached ({e['reason']})"
         text = (
-            f"{label}: {e['path_length']:.2f} m, {e['turns']} turns{state}"
+            f"{label}: {e['path_length']:.2f} m, {plural(e['turns'], 'turn')}{state}"
             if e["success"]
             else f"{label} (seed {e['seed']}){state}"
         )
@@ -426,7 +524,8 @@ def fusion_figure(
             "(d) IACO-DWA vs fusions",
             [
                 ("ACO-DWA ([35] stand-in)", "tab:purple"),
-                ("A*-DWA", "tab:green"),
+                ("A*-DWA (ours)", "tab:green"),
+                ("IACO-DWA-plus (ours)", "tab:cyan"),
                 ("IACO-DWA", "tab:red"),
             ],
             False,
@@ -435,16 +534,17 @@ def fusion_figure(
     for ax, (title, lines, show_global) in zip(axes, panels):
         draw_grid(ax, grid)
         if title.startswith("(a)"):
-            for e in by_label["DWA"]:
-                if e.get("trajectory"):
-                    p = np.asarray(e["trajectory"])
-                    ax.plot(p[:, 0], p[:, 1], "-", color="tab:orange", lw=0.6, alpha=0.4)
+            runs = [e for e in by_label["DWA"] if e.get("trajectory")]
+            for i, e in enumerate(runs):
+                p = np.asarray(e["trajectory"])
+                label = f"all DWA runs ({len(runs)})" if i == 0 else None
+                ax.plot(p[:, 0], p[:, 1], "-", color="tab:orange", lw=0.6, alpha=0.4, label=label)
         for label, colour in lines:
             traj(ax, label, colour, show_global=show_global)
-        ax.plot(*start, "o", color="black", ms=7)
-        ax.plot(*goal, "X", color="black", ms=8)
+        ax.plot(*start, "o", color="black", ms=7, label="start")
+        ax.plot(*goal, "X", color="black", ms=8, label="goal")
         ax.set_title(title, fontsize=10)
-        ax.legend(fontsize=7, loc="upper left", framealpha=0.9)
+        ax.legend(fontsize=7, **LEGEND_BELOW)
     fig.suptitle(
         f"{figure} (ours): best run of each algorithm on {grid.meta.name}"
         " (thin lines in (a): all DWA runs)",
@@ -465,7 +565,7 @@ def barn_figure(
 ) -> str:
     """The BARN examples: per world of ``ids``, the reference and every policy's trajectory."""
     plt = pyplot()
-    fig, axes = plt.subplots(1, len(ids), figsize=(4.2 * len(ids), 8))
+    fig, axes = plt.subplots(1, len(ids), figsize=(4.2 * len(ids), 9.5))
     axes = np.atleast_1d(axes)
     for ax, i in zip(axes, ids):
         grid, ref = worlds[i]
@@ -486,9 +586,9 @@ def barn_figure(
                     lw=1.5,
                     label=f"{name}: {e['reason']}, {e['time_s']:.1f} s",
                 )
-        ax.plot(*start[:2], "o", color="black", ms=6)
-        ax.plot(*goal, "X", color="black", ms=8)
+        ax.plot(*start[:2], "o", color="black", ms=6, label="start")
+        ax.plot(*goal, "X", color="black", ms=8, label="goal")
         ax.set_title(f"BARN world {i}", fontsize=9)
-        ax.legend(fontsize=6, loc="lower left", framealpha=0.9)
+        ax.legend(fontsize=6, **LEGEND_BELOW)
     fig.tight_layout()
     return save_figure(fig, out, "barn_examples.png")

@@ -37,6 +37,7 @@ import gymnasium as gym
 import numpy as np
 
 from iacodwa_bench import bench_fusion, bench_planners
+from iacodwa_bench.progress import Progress
 from iacodwa_gym.env import IndoorAGVEnv
 from iacodwa_gym.maps import OccupancyGrid, load_map
 from iacodwa_gym.maps.generators import generate
@@ -55,9 +56,7 @@ def bench_map() -> tuple[OccupancyGrid, str]:
     except Exception:  # noqa: BLE001 (any failure: fall back to the next source)
         pass
     try:
-        grid = generate(
-            "rectangles", np.random.default_rng(PAPER_50X50_SEED), **PAPER_50X50_KWARGS
-        )
+        grid = generate("rectangles", np.random.default_rng(PAPER_50X50_SEED), **PAPER_50X50_KWARGS)
         return grid, "rectangles(paper_50x50 recipe)"
     except Exception:  # noqa: BLE001
         pass
@@ -226,13 +225,20 @@ SUITES: dict[str, Callable[[bool], dict[str, Any]]] = {
 }
 
 
-def benchmark_report(suites: Sequence[str] | None = None, quick: bool = False) -> dict[str, Any]:
+def benchmark_report(
+    suites: Sequence[str] | None = None, quick: bool = False, progress: bool = False
+) -> dict[str, Any]:
     """The machine, the start time and every suite of ``suites`` (default: all, in the order
-    of ``SUITES``) run with ``quick``, as a JSON-ready dict."""
+    of ``SUITES``) run with ``quick``, as a JSON-ready dict (``progress``: one line per
+    suite on stderr)."""
     report: dict[str, Any] = {
         "machine": {"python": platform.python_version(), "processor": platform.machine()},
         "started": time.strftime("%Y-%m-%dT%H:%M:%S"),
     }
-    for name in suites or SUITES:
-        report[name] = SUITES[name](quick)
+    chosen = list(suites or SUITES)
+    with Progress(len(chosen), "benchmark suites", enabled=progress, every=1) as bar:
+        for name in chosen:
+            t0 = time.perf_counter()
+            report[name] = SUITES[name](quick)
+            bar.update(note=f"{name} in {time.perf_counter() - t0:.0f} s")
     return report

@@ -53,6 +53,10 @@ def stats(
 def summarise(episodes: Iterable[dict[str, Any]]) -> dict[str, dict[str, Any]]:
     """Per policy: counts, success and collision rates, best / mean / worst of each metric.
 
+    The counts: ``episodes``, ``successes``, ``collisions`` (episodes with any contact),
+    ``timeouts``, and ``reasons`` (episodes per end reason, e.g. ``{"goal": 4, "timeout": 1}``);
+    ``model``: the model file of the episodes, when they name one.
+
     Geometric metrics are taken over the successful episodes only, as in the paper's
     Tables 3-4 (a path that does not reach the goal has no length to compare). A metric with
     no successful episode is NaN (``to_json`` writes it as null).
@@ -69,13 +73,26 @@ def summarise(episodes: Iterable[dict[str, Any]]) -> dict[str, dict[str, Any]]:
             "success_rate": len(ok) / len(eps),
             "collisions": sum(bool(e["collision"]) for e in eps),
             "collision_rate": sum(bool(e["collision"]) for e in eps) / len(eps),
-            "timeouts": sum(e["reason"] == "timeout" for e in eps),
+            "timeouts": sum(e.get("reason") == "timeout" for e in eps),
+            "reasons": _reason_counts(eps),
         }
+        models = sorted({str(e["model"]) for e in eps if e.get("model") is not None})
+        if models:
+            row["model"] = models[0] if len(models) == 1 else models
         for metric, larger_better in SUMMARY_METRICS.items():
             s = stats((e[metric] for e in ok if metric in e), larger_better, empty=math.nan)
             row[metric] = {"best": s["best"], "mean": s["mean"], "worst": s["worst"]}
         summary[name] = row
     return summary
+
+
+def _reason_counts(episodes: list[dict[str, Any]]) -> dict[str, int]:
+    """Episodes per end reason ("goal", "collision", "timeout", ...), in first-seen order."""
+    counts: dict[str, int] = {}
+    for e in episodes:
+        if "reason" in e:
+            counts[str(e["reason"])] = counts.get(str(e["reason"]), 0) + 1
+    return counts
 
 
 # --------------------------------------------------------------------- cells and tables

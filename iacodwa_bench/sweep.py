@@ -5,10 +5,10 @@ every fused policy, e.g. ``--set corner_tolerance=0.15`` or ``--set align_tolera
 The suite is the one the choices in docs/DWA.md ("Fusion") were measured on:
 
 * qbot2e: every shipped map (seeds 0-2) plus 5 ``maze`` and 5 ``rooms`` maps (seeds
-  1000-1004), ``iacodwa``; executed length (completed to the goal) over the exact point and
-  body references of :mod:`iacodwa_bench.bench_fusion`;
+  1000-1004), ``iacodwa-plus`` (ours); executed length (completed to the goal) over the
+  exact point and body references of :mod:`iacodwa_bench.bench_fusion`;
 * the article's Tables 3-4 set-ups (``paper`` robot, goal within 0.05 m, seeds 0-19),
-  ``iacodwa`` and ``acodwa``.
+  ``iacodwa-plus`` and ``acodwa``.
 
 Prints one JSON object: per part, goals, collisions, re-plans, mean length (or ratio), turns
 and episode time.
@@ -16,12 +16,19 @@ and episode time.
 
 from __future__ import annotations
 
+import dataclasses
+import inspect
 from multiprocessing import Pool
 from typing import Any
 
 from iacodwa_bench.bench_fusion import SHIPPED, play
 from iacodwa_bench.evaluation import EpisodeSpec, run_episode
+from iacodwa_bench.progress import Progress
 from iacodwa_bench.summary import stats
+from planners.fusion import PRESETS, FusionConfig, make_fusion_policy
+
+#: The fused policies the sweep plays (its ``--set`` applies to each).
+SWEPT_POLICIES = ("iacodwa-plus", "acodwa")
 
 TABLES = {
     "table3": {"map": "aco_classic_20x20", "start": (1.5, 0.5), "goal": (18.5, 18.5)},
@@ -42,13 +49,10 @@ def _episode(case: tuple[str, str, str, int, dict[str, Any]]) -> dict[str, Any]:
 
 def cases(overrides: dict[str, Any]) -> list[tuple[str, str, str, int, dict[str, Any]]]:
     """Every episode of the suite."""
-    out = [("qbot2e", "iacodwa", m, s, overrides) for m in SHIPPED for s in range(3)]
-    out += [
-        ("qbot2e", "iacodwa", f, 1000 + s, overrides) for f in ("maze", "rooms") for s in range(5)
-    ]
-    out += [
-        (t, p, t, s, overrides) for t in TABLES for p in ("iacodwa", "acodwa") for s in range(20)
-    ]
+    plus = SWEPT_POLICIES[0]
+    out = [("qbot2e", plus, m, s, overrides) for m in SHIPPED for s in range(3)]
+    out += [("qbot2e", plus, f, 1000 + s, overrides) for f in ("maze", "rooms") for s in range(5)]
+    out += [(t, p, t, s, overrides) for t in TABLES for p in SWEPT_POLICIES for s in range(20)]
     return out
 
 
@@ -56,7 +60,7 @@ def summarise_sweep(episodes: list[dict[str, Any]]) -> dict[str, Any]:
     """Per part and policy: goals, collisions, re-plans, lengths, turns, time."""
     out: dict[str, Any] = {}
     for part in ("qbot2e", *TABLES):
-        for policy in ("iacodwa", "acodwa"):
+        for policy in SWEPT_POLICIES:
             eps = [e for e in episodes if e["part"] == part and e["policy"] == policy]
             if not eps:
                 continue
@@ -81,9 +85,52 @@ def summarise_sweep(episodes: list[dict[str, Any]]) -> dict[str, Any]:
     return out
 
 
-def sweep(overrides: dict[str, Any], workers: int = 2) -> dict[str, Any]:
+def fusion_keys() -> list[tuple[str, Any, str]]:
+    """Every ``FusionConfig`` field: (name, default, meaning), the meaning taken from the
+    class docstring's "Attributes" section."""
+    meanings: dict[str, str] = {}
+    current = None
+    for line in inspect.cleandoc(FusionConfig.__doc__ or "").splitlines():
+        stripped = line.strip()
+        if line.startswith("    ") and not line.startswith("        ") and ":" in stripped:
+            current, _, text = stripped.partition(":")
+            meanings[current] = text.strip()
+        elif line.startswith("        ") and current is not None:
+            meanings[current] += " " + stripped
+        elif stripped and not line.startswith(" "):
+            current = None
+    out = []
+    for f in dataclasses.fields(FusionConfig):
+        default = f.default_factory() if f.default is dataclasses.MISSING else f.default
+        out.append((f.name, default, meanings.get(f.name, "")))
+    return out
+
+
+def check_overrides(overrides: dict[str, Any]) -> None:
+    """Build every swept policy under ``overrides`` once.
+
+    Raises:
+        ValueError: an unknown key (the message lists the valid ones) or a bad value.
+    """
+    for name in SWEPT_POLICIES:
+        make_fusion_policy(name, **overrides)
+
+
+def preset_values(key: str) -> dict[str, Any]:
+    """The swept presets' values of ``key`` where they differ from ``FusionConfig``'s."""
+    default = {k: d for k, d, _ in fusion_keys()}[key]
+    values = {name: getattr(PRESETS[name], key) for name in SWEPT_POLICIES}
+    return {name: v for name, v in values.items() if v != default}
+
+
+def sweep(overrides: dict[str, Any], workers: int = 2, progress: bool = False) -> dict[str, Any]:
     """Every episode of :func:`cases` under ``overrides``, in ``workers`` processes; the
-    ``{"overrides", "summary"}`` document ``scripts/sweep_fusion.py`` prints."""
-    with Pool(max(1, workers)) as pool:
-        episodes = pool.map(_episode, cases(overrides))
+    ``{"overrides", "summary"}`` document ``scripts/sweep_fusion.py`` prints. With
+    ``progress``, the episodes are counted on stderr."""
+    suite = cases(overrides)
+    episodes = []
+    with Pool(max(1, workers)) as pool, Progress(len(suite), "episodes", enabled=progress) as bar:
+        for e in pool.imap(_episode, suite):
+            episodes.append(e)
+            bar.update(note=f"{e['part']} {e['policy']}: {e.get('reason', '')}")
     return {"overrides": overrides, "summary": summarise_sweep(episodes)}

@@ -33,7 +33,15 @@ from iacodwa_bench.figures import pyplot
 from iacodwa_gym.registration import ENV_ID
 from iacodwa_gym.validation import ConfigError, reject_unknown
 from iacodwa_gym.wrappers import EVAL_SEEDS, TRAIN_SEEDS, RandomMapEnv
-from planners.learned import MODEL_FILE, algo_class, check_algo
+from planners.learned import (
+    MODEL_FILE,
+    SAFE_FILE,
+    algo_class,
+    check_algo,
+    export_policy,
+    inspect_sb3_zip,
+    refuse_untrusted_zip,
+)
 
 __all__ = [
     "DEFAULT_CONFIG_DIR",
@@ -322,18 +330,14 @@ def _callbacks(cfg: TrainConfig, out: Path, eval_env: Any, seed: int, total: int
     from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback, EvalCallback
 
     class ProgressBar(BaseCallback):
-        """A tqdm bar over the run's timesteps (SB3's own bar needs ``rich``)."""
+        """The run's timesteps on stderr: a tqdm bar on a terminal, else a line every 5 %
+        (SB3's own bar needs ``rich``)."""
 
         def _on_training_start(self) -> None:
-            from tqdm import tqdm
+            from iacodwa_bench.progress import Progress
 
-            self.bar = tqdm(
-                total=total,
-                initial=self.model.num_timesteps,
-                unit="step",
-                dynamic_ncols=True,
-                mininterval=2.0,
-                file=sys.stderr,
+            self.bar = Progress(
+                total, "timesteps", stream=sys.stderr, initial=self.model.num_timesteps
             )
 
         def _on_step(self) -> bool:
@@ -463,6 +467,48 @@ def plot_learning_curve(csv_path: str | Path, png_path: str | Path, title: str =
     plt.close(fig)
 
 
+@dataclass(frozen=True)
+class TrainResult:
+    """What a run did.
+
+    Attributes:
+        last: the last model's path.
+        best: the best model's path (``best_model.zip``).
+        requested: the timesteps asked for (``cfg.n_timesteps``).
+        timesteps: the timesteps the model has actually trained (``model.num_timesteps``;
+            a resumed run counts its earlier steps too).
+        new_timesteps: the timesteps this run added.
+        evaluations: held-apart evaluations this run made.
+        best_is_last: no evaluation picked a best model, so best_model.zip is the last model.
+        warnings: what the run warned about (also printed on stderr).
+    """
+
+    last: Path
+    best: Path
+    requested: int
+    timesteps: int
+    new_timesteps: int
+    evaluations: int
+    best_is_last: bool
+    warnings: tuple[str, ...] = ()
+
+
+def rollout_warning(cfg: TrainConfig) -> str | None:
+    """A warning when ``cfg.n_timesteps`` is below one PPO rollout (``n_steps x n_envs``):
+    SB3 collects whole rollouts, so such a run trains one full rollout anyway."""
+    if cfg.algo != "ppo":
+        return None
+    n_steps = int(cfg.hyperparams.get("n_steps", 2048))  # SB3's PPO default
+    rollout = n_steps * max(cfg.n_envs, 1)
+    if cfg.n_timesteps >= rollout:
+        return None
+    return (
+        f"--timesteps {cfg.n_timesteps} is below one PPO rollout (n_steps {n_steps} x"
+        f" n_envs {cfg.n_envs} = {rollout} steps): PPO collects whole rollouts, so it trains"
+        f" {rollout} steps"
+    )
+
+
 def train(
     cfg: TrainConfig,
     out: str | Path,
@@ -471,7 +517,22 @@ def train(
     progress: bool = True,
     verbose: int = 0,
     argv: Sequence[str] | None = None,
+    trust_model: bool = False,
 ) -> Path:
+    """:func:`train_run`, returning the last model's path."""
+    return train_run(cfg, out, seed, resume, progress, verbose, argv, trust_model).last
+
+
+def train_run(
+    cfg: TrainConfig,
+    out: str | Path,
+    seed: int = 0,
+    resume: str | Path | None = None,
+    progress: bool = True,
+    verbose: int = 0,
+    argv: Sequence[str] | None = None,
+    trust_model: bool = False,
+) -> TrainResult:
     """Train ``cfg.algo`` and save into ``out``: best_model.zip, last_model.zip, checkpoints/,
     evaluations.npz, learning_curve.{csv,png}, tb/ (TensorBoard), config.yml, args.json, and
     for SAC last_model_replay_buffer.pkl (``resume`` loads ``<stem>_replay_buffer.pkl`` beside
@@ -481,14 +542,19 @@ def train(
         cfg: the validated configuration (CLI overrides already applied).
         out: the run directory (created).
         seed: seeds SB3 (torch, numpy), the training envs (seed + rank) and the eval env.
-        resume: a model .zip to continue from (its timestep count carries on).
+        resume: a model .zip to continue from (its timestep count carries on); SB3 zips
+            hold pickles, so it (and its replay buffer) is loaded only with ``trust_model``.
         progress: show a progress bar.
         verbose: SB3 verbosity.
         argv: the command-line arguments, saved with the run.
+        trust_model: the ``resume`` zip's source is trusted (else ``ModelError``).
 
     Returns:
-        The path of the last model.
+        The :class:`TrainResult` (paths, the timesteps actually trained, evaluations).
     """
+    warned = [w for w in (rollout_warning(cfg),) if w]
+    for w in warned:
+        print(f"warning: {w}", file=sys.stderr, flush=True)
     # stable-baselines3 (and torch) load only when a run starts: ``import iacodwa_bench``
     # stays free of them.
     from stable_baselines3.common.env_util import make_vec_env
@@ -536,6 +602,9 @@ def train(
     cls = algo_class(cfg.algo)
     try:
         if resume is not None:
+            inspect_sb3_zip(resume, cfg.algo)
+            if not trust_model:
+                refuse_untrusted_zip(resume, cfg.algo)
             model = cls.load(str(resume), env=env, device="cpu", tensorboard_log=str(out / "tb"))
             buffer = Path(resume).with_name(Path(resume).stem + "_replay_buffer.pkl")
             if cfg.algo == "sac":
@@ -555,8 +624,10 @@ def train(
                 tensorboard_log=str(out / "tb"),
                 **kwargs,
             )
-        total = cfg.n_timesteps + (model.num_timesteps if resume is not None else 0)
+        before = model.num_timesteps if resume is not None else 0
+        total = cfg.n_timesteps + before
         callbacks = _callbacks(cfg, out, eval_env, seed, total)
+        evaluator = callbacks[1]
         if not progress:
             callbacks = callbacks[1:]
         with warnings.catch_warnings():  # SubprocVecEnv for training, DummyVecEnv for eval
@@ -571,18 +642,91 @@ def train(
         model.save(str(last))
         if hasattr(model, "save_replay_buffer"):  # off-policy: what --resume needs to go on
             model.save_replay_buffer(str(out / "last_model_replay_buffer.pkl"))
-        if not (out / MODEL_FILE).exists():  # no evaluation happened: last is the best we have
+        export_policy(model, cfg.algo, out / "last_policy.json", {"run": str(out)})
+        evaluations = len(getattr(evaluator, "evaluations_timesteps", []))
+        best_is_last = not (out / MODEL_FILE).exists()
+        if best_is_last:  # no evaluation happened: last is the best we have
             model.save(str(out / MODEL_FILE))
+        # the safe copy of the best model (this run wrote the zip: trusted)
+        convert_model(out / MODEL_FILE, cfg.algo, out / SAFE_FILE, trust=True)
         if (out / "learning_curve.csv").exists():
             plot_learning_curve(
                 out / "learning_curve.csv",
                 out / "learning_curve.png",
                 f"{cfg.algo.upper()} on {cfg.env_id}",
             )
-        return last
+        return TrainResult(
+            last=last,
+            best=out / MODEL_FILE,
+            requested=cfg.n_timesteps,
+            timesteps=int(model.num_timesteps),
+            new_timesteps=int(model.num_timesteps) - before,
+            evaluations=evaluations,
+            best_is_last=best_is_last,
+            warnings=tuple(warned),
+        )
     finally:
         env.close()
         eval_env.close()
+
+
+def convert_model(
+    zip_path: str | Path, algo: str, out: str | Path | None = None, trust: bool = False
+) -> Path:
+    """Convert an SB3 ``.zip`` into the safe format of :mod:`planners.learned` (a ``.json``
+    description and the ``.pt`` weights beside it), keeping its provenance: the source file
+    and its SHA-256, the SB3 version, the model's plain entries (``num_timesteps``, ``seed``,
+    ...) and the run's ``args.json`` / ``config.yml`` when they sit beside the zip.
+
+    Loading the zip unpickles it (which can run code), so ``trust`` must be True.
+
+    Args:
+        zip_path: the SB3 model file.
+        algo: ``"ppo"`` or ``"sac"`` (checked against the file).
+        out: the description to write (default: ``best_policy.json`` for ``best_model.zip``,
+            else ``<stem>.json``, beside the zip); a directory gets ``best_policy.json``.
+        trust: the caller trusts the zip's source.
+
+    Returns:
+        the description's path.
+
+    Raises:
+        ModelError: not an SB3 file of ``algo``, or ``trust`` not given.
+    """
+    import hashlib
+    import zipfile
+
+    zip_path = Path(zip_path)
+    plain = inspect_sb3_zip(zip_path, check_algo(algo))
+    if not trust:
+        refuse_untrusted_zip(zip_path, algo)
+    if out is None:
+        name = SAFE_FILE if zip_path.name == MODEL_FILE else zip_path.stem + ".json"
+        out = zip_path.with_name(name)
+    out = Path(out)
+    if out.is_dir() or out.suffix != ".json":
+        out = out / SAFE_FILE
+    with zipfile.ZipFile(zip_path) as z:
+        version = (
+            z.read("_stable_baselines3_version").decode("utf-8", "replace").strip()
+            if "_stable_baselines3_version" in z.namelist()
+            else None
+        )
+    provenance: dict[str, Any] = {
+        "converted_from": zip_path.name,
+        "source_sha256": hashlib.sha256(zip_path.read_bytes()).hexdigest(),
+        "stable_baselines3": version,
+        "model": {k: plain[k] for k in sorted(plain) if k != "tensorboard_log"},
+    }
+    for name, read in (("args.json", json.loads), ("config.yml", yaml.safe_load)):
+        beside = zip_path.with_name(name)
+        if beside.is_file():
+            try:
+                provenance[name] = read(beside.read_text())
+            except (ValueError, yaml.YAMLError):
+                provenance[name] = None
+    model = algo_class(algo).load(str(zip_path), device="cpu")
+    return export_policy(model, algo, out, json.loads(json.dumps(provenance, default=str)))
 
 
 def with_overrides(cfg: TrainConfig, **changes: Any) -> TrainConfig:

@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 
+from iacodwa_bench.progress import Progress
 from iacodwa_bench.summary import stats
 from planners.registry import make_planner, planner_params
 
@@ -22,9 +23,11 @@ def run_trials(
     goal: Any,
     runs: int = 1,
     seed: int = 0,
+    progress: bool = False,
     **params: Any,
 ) -> dict[str, Any]:
-    """Plan ``runs`` times with seeds ``seed, seed + 1, ...``; a JSON-ready report.
+    """Plan ``runs`` times with seeds ``seed, seed + 1, ...``; a JSON-ready report (with
+    ``progress``, the runs are counted on stderr).
 
     Returns:
         ``{"planner", "map", "start", "goal", "params", "runs": [{"seed", "status", "length",
@@ -37,9 +40,11 @@ def run_trials(
         raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
     make_planner(name, **params)  # validate once, before any run
     records = []
+    bar = Progress(runs, f"{name} runs", enabled=progress and runs > 1)
     for i in range(runs):
         planner = make_planner(name, **{**params, "seed": seed + i})
         res = planner.plan(grid, start, goal)
+        bar.update(note=f"seed {seed + i}: {res.status.value}")
         records.append(
             {
                 "seed": seed + i,
@@ -54,6 +59,7 @@ def run_trials(
                 "message": res.message,
             }
         )
+    bar.close()
     used = planner_params(name)
     used.update(params)
     used.pop("seed", None)
@@ -109,14 +115,25 @@ def format_table(name: str, summary: dict[str, Any]) -> str:
 
 
 def run_scenarios(
-    name: str, grid: Any, scenarios: list[Any], seed: int = 0, **params: Any
+    name: str,
+    grid: Any,
+    scenarios: list[Any],
+    seed: int = 0,
+    progress: bool = False,
+    first_line: int = 1,
+    **params: Any,
 ) -> dict[str, Any]:
     """Plan every Moving AI scenario line; report the found / optimal length ratio per line.
 
-    The files' optimal lengths are 8-connected without corner cutting, on 1 m cells.
+    The files' optimal lengths are 8-connected without corner cutting, on 1 m cells, so an
+    any-angle path (Theta*, the visibility graph) may be shorter: a ratio below 1 is
+    expected for them, and counted in ``summary["shorter_than_optimal"]``, not as a failure.
+    ``first_line`` is the file's line number of ``scenarios[0]`` (1 = the first); with
+    ``progress``, the lines are counted on stderr.
     """
     planner = make_planner(name, **{**params, "seed": seed})
     lines = []
+    bar = Progress(len(scenarios), f"{name} scenario lines", enabled=progress)
     for i, sc in enumerate(scenarios):
         if (sc.width, sc.height) != (grid.width, grid.height):
             raise ValueError(
@@ -134,7 +151,7 @@ def run_scenarios(
             ratio = length / sc.optimal_length
         lines.append(
             {
-                "line": i + 1,
+                "line": first_line + i,
                 "start": list(sc.start_xy),
                 "goal": list(sc.goal_xy),
                 "optimal": sc.optimal_length,
@@ -144,6 +161,8 @@ def run_scenarios(
                 "time_s": float(res.time_s),
             }
         )
+        bar.update()
+    bar.close()
     ratios = np.array([r["ratio"] for r in lines if r["ratio"] is not None], dtype=float)
     summary = {
         "lines": len(lines),
@@ -152,8 +171,27 @@ def run_scenarios(
         "ratio_min": float(ratios.min()) if len(ratios) else None,
         "ratio_max": float(ratios.max()) if len(ratios) else None,
         "optimal_within_1e-6": int(np.sum(np.abs(ratios - 1.0) <= 1e-6)),
+        "shorter_than_optimal": int(np.sum(ratios < 1.0 - 1e-6)),
     }
     used = planner_params(name)
     used.update(params)
     used.pop("seed", None)
     return {"planner": name, "map": grid.name, "params": used, "lines": lines, "summary": summary}
+
+
+def warm_up(name: str, **params: Any) -> float:
+    """Plan once on a tiny free map, so that numba compiles the planner's kernels (or loads
+    them from its cache) before any timed run; returns the seconds this took, reported apart
+    from the runs' ``time_s`` (which then measure planning, not compilation)."""
+    import time
+
+    from iacodwa_gym.maps import OccupancyGrid
+
+    grid = OccupancyGrid(np.zeros((6, 6), dtype=bool), 1.0)
+    quick = {k: v for k, v in params.items() if k == "corner_cutting"}
+    for key in ("ants", "iterations"):
+        if key in planner_params(name):
+            quick[key] = 2
+    t0 = time.perf_counter()
+    make_planner(name, **{**params, **quick, "seed": 0}).plan(grid, (0.5, 0.5), (5.5, 4.5))
+    return time.perf_counter() - t0

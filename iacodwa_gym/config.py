@@ -108,6 +108,9 @@ class EnvConfig:
         sensor_noise: std of additive range noise, metres; 0 = off.
         dropout: probability that a beam returns nothing; 0 = off.
         min_start_goal_distance: metres between sampled start and goal (straight line).
+        render_size: (width, height) in pixels of every rendered frame, each in [16, 4096]
+            (the map scaled to fit, aspect kept); None: a whole number of pixels per cell,
+            the longer side near 640.
     """
 
     map: Any = None
@@ -131,6 +134,7 @@ class EnvConfig:
     sensor_noise: float = 0.0
     dropout: float = 0.0
     min_start_goal_distance: float = 2.0
+    render_size: tuple[int, int] | None = None
 
     @classmethod
     def keywords(cls) -> tuple[str, ...]:
@@ -225,6 +229,18 @@ class EnvConfig:
         object.__setattr__(self, "reward_weights", RewardWeights.from_spec(self.reward_weights))
         object.__setattr__(self, "start", check_point(self.start, "start", allow_theta=True))
         object.__setattr__(self, "goal", check_point(self.goal, "goal", allow_theta=False))
+        size = self.render_size
+        if size is not None:
+            if (
+                not isinstance(size, (tuple, list))
+                or len(size) != 2
+                or not all(
+                    isinstance(s, (int, np.integer)) and not isinstance(s, bool) for s in size
+                )
+                or not all(16 <= s <= 4096 for s in size)
+            ):
+                fail("render_size", "must be None or (width, height) pixels, each in [16, 4096]")
+            object.__setattr__(self, "render_size", (int(size[0]), int(size[1])))
 
     @property
     def substeps(self) -> int:

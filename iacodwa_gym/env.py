@@ -10,6 +10,7 @@ See :class:`IndoorAGVEnv` and docs/ENV.md.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from typing import Any
 
 import gymnasium as gym
@@ -144,8 +145,10 @@ class IndoorAGVEnv(gym.Env):
     ``n_beams``, ``max_range``, ``dt``, ``physics_substeps``, ``goal_tolerance``,
     ``observation``, ``on_collision``, ``reward_weights``, ``max_steps``,
     ``time_budget_factor``, ``actuation_noise``, ``sensor_noise``, ``dropout``,
-    ``min_start_goal_distance``) and ``render_mode`` ("human", "rgb_array"). Unknown or
-    out-of-range keywords raise :class:`ConfigError`, naming the keyword.
+    ``min_start_goal_distance``, ``render_size``) and ``render_mode`` ("human",
+    "rgb_array"). Unknown or out-of-range keywords raise :class:`ConfigError`, naming the
+    keyword. Frames show the global path of :meth:`set_overlay` and the caption of
+    :meth:`set_caption` (both reached through any wrapper with ``env.get_wrapper_attr``).
 
     ## Version History
 
@@ -196,9 +199,15 @@ class IndoorAGVEnv(gym.Env):
         self.space: pymunk.Space | None = None
         self._agent: DiffDriveBody | None = None
         self._contacts = ContactMonitor()
+        # The pose the world was built at and the drive of every control period since: a
+        # copy rebuilds its pymunk space from them (pymunk's own copy drops the contact state).
+        self._start_pose: tuple[float, float, float] | None = None
+        self._drive_log: list[tuple[float, float]] = []
+        self._done = False
         self._traj: list[tuple[float, float, float]] = []
         self._overlay_path: np.ndarray | None = None
         self._overlay_nodes: np.ndarray | None = None
+        self._caption: str | None = None
         self._renderer: Renderer | None = None
         self._last_ranges = np.zeros(n)
         self._last_points = np.zeros((n, 2))
@@ -211,6 +220,11 @@ class IndoorAGVEnv(gym.Env):
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[Any, dict[str, Any]]:
         super().reset(seed=seed)
+        if options is not None and not isinstance(options, Mapping):
+            raise ConfigError(
+                f"{ENV_ID}: reset options must be a dict with keys {', '.join(RESET_OPTIONS)},"
+                f" got {type(options).__name__} {options!r:.60}"
+            )
         opts = dict(options or {})
         reject_unknown(ENV_ID, opts, RESET_OPTIONS, what="reset option")
         cfg = self.config
@@ -256,6 +270,9 @@ class IndoorAGVEnv(gym.Env):
         self._res = grid.resolution
         self._ox, self._oy = grid.origin
         self._build_space(grid, (self.start[0], self.start[1], theta))
+        self._start_pose = (self.start[0], self.start[1], theta)
+        self._drive_log = []
+        self._done = False
         self._v = 0.0
         self._omega = 0.0
         self._g = geo.at(self.start[0], self.start[1])
@@ -269,6 +286,7 @@ class IndoorAGVEnv(gym.Env):
         self._traj = [(float(self.start[0]), float(self.start[1]), _wrap(float(theta)))]
         self._overlay_path = None
         self._overlay_nodes = None
+        self._caption = None
         pose = self._traj[0]
         obs = self._observe(pose)
         info = {
@@ -403,6 +421,11 @@ class IndoorAGVEnv(gym.Env):
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
         if self._agent is None:
             raise RuntimeError(f"{ENV_ID}: call reset() before step()")
+        if self._done:
+            raise RuntimeError(
+                f"{ENV_ID}: the episode has ended (terminated or truncated); call reset()"
+                " before step()"
+            )
         v_cmd, w_cmd = action_to_command(self.robot, *self._check_action(action))
         pose, collided = self._simulate(v_cmd, w_cmd)
         obs = self._observe(pose)
@@ -412,20 +435,33 @@ class IndoorAGVEnv(gym.Env):
         truncated = not terminated and self.steps >= self.max_steps
         info = self._step_info(pose, terms, collided, dist, g)
         if terminated or truncated:
+            self._done = True
             self._end_info(info, reached, collided)
         if self.render_mode == "human":
             self.render()
         return obs, reward, bool(terminated), bool(truncated), info
 
     def _check_action(self, action: Any) -> tuple[float, float]:
-        """The action's two entries as floats; a malformed or non-finite action raises."""
+        """The action's two entries as floats; a malformed or non-finite action raises.
+
+        Only a numeric array or sequence of shape (2,) is an action: a string (``"12"``), a
+        mapping or a nested sequence is refused, naming the action space.
+        """
+        bad = ValueError(
+            f"{ENV_ID}: action must be two numbers: a numeric array or sequence of shape (2,)"
+            f" in the action space {self.action_space}, got {action!r:.80}"
+        )
+        if isinstance(action, (str, bytes, Mapping)):
+            raise bad
         try:
-            a0 = float(action[0])
-            a1 = float(action[1])
-            n_act = len(action)
-        except (TypeError, IndexError, ValueError) as err:
-            raise ValueError(f"{ENV_ID}: action must be two numbers, got {action!r}") from err
-        if n_act != 2 or not (math.isfinite(a0) and math.isfinite(a1)):
+            arr = np.asarray(action)
+        except (TypeError, ValueError) as err:
+            raise bad from err
+        if arr.shape != (2,) or arr.dtype.kind not in "iuf":
+            raise bad
+        a0 = float(arr[0])
+        a1 = float(arr[1])
+        if not (math.isfinite(a0) and math.isfinite(a1)):
             raise ValueError(
                 f"{ENV_ID}: action must be two finite numbers (no NaN/inf), got {action!r}"
             )
@@ -448,6 +484,7 @@ class IndoorAGVEnv(gym.Env):
         agent = self._agent
         space = self.space
         dts = self._dt_sub
+        self._drive_log.append((v_phys, w_phys))
         for _ in range(self._substeps):
             agent.drive(v_phys, w_phys)
             space.step(dts)
@@ -581,6 +618,14 @@ class IndoorAGVEnv(gym.Env):
         self._overlay_path = None if path is None else _as_xy(path, "path")
         self._overlay_nodes = None if key_nodes is None else _as_xy(key_nodes, "key_nodes")
 
+    def set_caption(self, text: str | None = None) -> None:
+        """Draw one line of text (e.g. policy, step, time, return) at the top left of the
+        rendering; cleared at every reset, None removes it. Reach it through any wrapper
+        with ``env.get_wrapper_attr("set_caption")``."""
+        if text is not None and not isinstance(text, str):
+            raise TypeError(f"set_caption: text must be a str or None, got {type(text).__name__}")
+        self._caption = text or None
+
     # ----------------------------------------------------------------- rendering
     def render(self) -> np.ndarray | None:
         if self.render_mode is None:
@@ -593,7 +638,7 @@ class IndoorAGVEnv(gym.Env):
         if self.grid is None:
             raise RuntimeError(f"{ENV_ID}: call reset() before render()")
         if self._renderer is None or self._renderer.grid is not self.grid:
-            self._renderer = Renderer(self.grid)
+            self._renderer = Renderer(self.grid, self.config.render_size)
         frame = self._renderer.draw(self.frame_state())
         if self.render_mode == "rgb_array":
             return frame
@@ -614,6 +659,7 @@ class IndoorAGVEnv(gym.Env):
             robot_radius=self.robot.radius,
             overlay_path=self._overlay_path,
             overlay_nodes=self._overlay_nodes,
+            caption=self._caption,
         )
 
     def close(self) -> None:
@@ -624,7 +670,30 @@ class IndoorAGVEnv(gym.Env):
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()
         state["_renderer"] = None  # matplotlib windows do not travel
+        # pymunk's pickle of a Space drops its contact state (arbiters, cached impulses), so
+        # a copy taken at a wall would drift (up to ~5e-4 m): the copy rebuilds the space
+        # instead, from the start pose and the logged drive of every control period.
+        state["space"] = None
+        state["_agent"] = None
+        state["_contacts"] = ContactMonitor()
         return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        if self._start_pose is not None and self.grid is not None:
+            self._replay_physics()
+
+    def _replay_physics(self) -> None:
+        """Rebuild the pymunk world at the episode's start pose and replay the logged drive
+        (no randomness is drawn: the log holds the drive after any actuation noise), leaving
+        the space, body and contacts exactly as the original's."""
+        self._build_space(self.grid, self._start_pose)
+        agent, space, dts = self._agent, self.space, self._dt_sub
+        for v_phys, w_phys in self._drive_log:
+            for _ in range(self._substeps):
+                agent.drive(v_phys, w_phys)
+                space.step(dts)
+            self._contacts.take()
 
 
 def _as_xy(points: Any, name: str) -> np.ndarray:

@@ -32,6 +32,8 @@ class FrameState:
         robot_radius: metres.
         overlay_path: (N, 2) global path in metres, or None.
         overlay_nodes: (K, 2) key nodes in metres, or None.
+        caption: a line of text drawn at the top left (e.g. policy, step, time, return), or
+            None.
     """
 
     grid: OccupancyGrid
@@ -45,25 +47,52 @@ class FrameState:
     robot_radius: float
     overlay_path: np.ndarray | None = None
     overlay_nodes: np.ndarray | None = None
+    caption: str | None = None
 
 
 class Renderer:
-    """Frames drawn with numpy and PIL; the "human" mode shows them with matplotlib."""
+    """Frames drawn with numpy and PIL; the "human" mode shows them with matplotlib.
+
+    Args:
+        grid: the map.
+        size: (width, height) of every frame in pixels; the map is scaled to fit, its aspect
+            kept, centred on a light border. None: a whole number of pixels per cell, the
+            longer side near ``TARGET_PX``.
+    """
 
     TARGET_PX = 640
+    #: The robot's drawn radius never falls below this (pixels), so it stays visible.
+    MIN_ROBOT_PX = 6.0
 
-    def __init__(self, grid: OccupancyGrid) -> None:
+    def __init__(self, grid: OccupancyGrid, size: tuple[int, int] | None = None) -> None:
         self.grid = grid
+        self.size = size
         h, w = grid.shape
-        self.scale = max(1, min(48, self.TARGET_PX // max(h, w)))
-        s = self.scale
         free = np.array([245, 245, 240], np.uint8)
         wall = np.array([40, 40, 48], np.uint8)
         img = np.where(grid.cells[:, :, None], wall, free)
-        img = np.repeat(np.repeat(img, s, axis=0), s, axis=1)
-        if s >= 8:  # faint cell lines
-            img[::s, :, :] = (img[::s, :, :] * 0.9).astype(np.uint8)
-            img[:, ::s, :] = (img[:, ::s, :] * 0.9).astype(np.uint8)
+        self.offset = (0.0, 0.0)
+        if size is None:
+            self.scale: float = max(1, min(48, self.TARGET_PX // max(h, w)))
+            s = int(self.scale)
+            img = np.repeat(np.repeat(img, s, axis=0), s, axis=1)
+            if s >= 8:  # faint cell lines
+                img[::s, :, :] = (img[::s, :, :] * 0.9).astype(np.uint8)
+                img[:, ::s, :] = (img[:, ::s, :] * 0.9).astype(np.uint8)
+        else:
+            from PIL import Image  # lazy: only rendering needs PIL
+
+            width, height = size
+            self.scale = min(width / w, height / h)
+            mw, mh = max(1, round(w * self.scale)), max(1, round(h * self.scale))
+            cells = Image.fromarray(np.ascontiguousarray(img)).resize(
+                (mw, mh), Image.Resampling.NEAREST
+            )
+            canvas = np.full((height, width, 3), 225, np.uint8)
+            ox, oy = (width - mw) // 2, (height - mh) // 2
+            canvas[oy : oy + mh, ox : ox + mw] = np.asarray(cells)
+            self.offset = (float(ox), float(oy))
+            img = canvas
         self.base = np.ascontiguousarray(img)
         self.fig = None
         self.im = None
@@ -72,8 +101,8 @@ class Renderer:
         """World points to pixel coordinates (column, row)."""
         g = self.grid
         p = np.asarray(xy, dtype=float).reshape(-1, 2)
-        u = (p[:, 0] - g.origin[0]) / g.resolution * self.scale
-        v = (g.height - (p[:, 1] - g.origin[1]) / g.resolution) * self.scale
+        u = (p[:, 0] - g.origin[0]) / g.resolution * self.scale + self.offset[0]
+        v = (g.height - (p[:, 1] - g.origin[1]) / g.resolution) * self.scale + self.offset[1]
         return np.stack([u, v], axis=1)
 
     def draw(self, frame: FrameState) -> np.ndarray:
@@ -108,7 +137,7 @@ class Renderer:
         d.line([gx - rt, gy, gx + rt, gy], fill=(20, 160, 60), width=1)
         d.line([gx, gy - rt, gx, gy + rt], fill=(20, 160, 60), width=1)
         # Robot and heading.
-        rr = max(2.0, frame.robot_radius * m)
+        rr = max(self.MIN_ROBOT_PX, frame.robot_radius * m)
         d.ellipse(
             [c[0] - rr, c[1] - rr, c[0] + rr, c[1] + rr], fill=(200, 40, 40), outline=(90, 0, 0)
         )
@@ -117,6 +146,10 @@ class Renderer:
             fill=(255, 255, 255),
             width=max(1, int(rr / 4)),
         )
+        if frame.caption:
+            box = d.textbbox((4, 4), frame.caption)
+            d.rectangle([box[0] - 3, box[1] - 3, box[2] + 3, box[3] + 3], fill=(255, 255, 255))
+            d.text((4, 4), frame.caption, fill=(20, 20, 20))
         return np.asarray(img, dtype=np.uint8)
 
     def show(self, frame: np.ndarray) -> None:

@@ -6,8 +6,11 @@ One colony implementation, configured by :class:`ACOConfig`:
 * transition: roulette on ``tau^alpha * eta^beta`` (Eq. 1), or the pseudo-random rule of Eq. (7)
   (``pseudo_random``) with the adaptive q0 of Eq. (8) (``adaptive_q0``) and the alpha/beta
   schedule of Eq. (9) (``adaptive_weights``);
-* heuristic: ``"edge"`` eta = 1/d_ij (Eq. 1), ``"goal"`` eta = 1/d_je (the widely copied MATLAB
-  code), ``"paper"`` eta = 1/(a d_je + b C_ij) with the direction factor (Eqs. 5-6);
+* heuristic: ``"goal"`` eta = 1/d_je, candidate cell to goal (the default: the reading under
+  which the article's own ACO lengths come out, and the MATLAB program its 20x20 map comes
+  from), ``"edge"`` eta = 1/d_ij (Eq. 1 as printed: with beta = 7 a diagonal move weighs 0.088
+  of a straight one, so its paths have no diagonal), ``"paper"`` eta = 1/(a d_je + b C_ij)
+  with the direction factor (Eqs. 5-6);
 * pheromone update: every ant deposits Q/L_k (Eqs. 2-4), or the dynamic grading (Eqs. 10-11)
   with differentiated deposits (Eqs. 12-14) (``graded_update``), plus the best-path reward and
   worst-path penalty (Eqs. 15-17) (``elite_update``);
@@ -78,7 +81,9 @@ class ACOConfig:
         rho: evaporation rate, in (0, 1).
         Q: pheromone intensity.
         tau0: initial pheromone on every move (the article does not give it).
-        heuristic: "edge" (1/d_ij, Eq. 1), "goal" (1/d_je) or "paper" (Eqs. 5-6).
+        heuristic: "goal" (1/d_je, candidate to goal: the reading that reproduces the
+            article's own ACO results, docs/PLANNERS.md), "edge" (1/d_ij, Eq. 1 as printed)
+            or "paper" (Eqs. 5-6).
         a: distance weight of Eq. (5).
         b: direction weight of Eq. (5) (the article has a + b = 1; not enforced).
         pseudo_random: use the pseudo-random transition rule of Eq. (7).
@@ -121,7 +126,7 @@ class ACOConfig:
     rho: float = 0.3
     Q: float = 1.0
     tau0: float = 1.0
-    heuristic: str = "edge"
+    heuristic: str = "goal"
     a: float = 0.7
     b: float = 0.3
     pseudo_random: bool = False

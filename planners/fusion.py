@@ -131,7 +131,7 @@ class FusionConfig:
     stuck_time: float = 8.0
     progress_epsilon: float = 0.1
     stuck_steps: int = 10
-    max_replans: int = 5
+    max_replans: int = 0
     obstacles: str = "map"
     route_clearance: float = 0.0
     advance: str = "radius"
@@ -213,36 +213,76 @@ class FusionConfig:
                 raise ConfigError(f"{me}.planner: {err}") from None
 
 
-# The tracking refinements shared by every fusion preset (docs/DWA.md, "Fusion"); the presets
-# differ only in the global planner and in Eq. (23) vs Eq. (26).
-_TRACKING: dict[str, Any] = {
-    "route_clearance": 0.1,
-    "advance": "sight",
-    "horizon": "adaptive",
-    "corner_tolerance": 0.05,
-    "corner_turn_rate": 0.7,
-    "turn_rate_cap": math.radians(90.0),
-    "align_tolerance": math.radians(10.0),
-    "safety_reference": "centre",
-    "admissibility": "braking",
+#: The article's IACO-DWA as published (Section 5; the readings where it is silent are in
+#: docs/DWA.md, "The article's method"): the full IACO with R = 0.5 (Section 6.3.1), Eq. (26),
+#: Table 2's DWA, key nodes as sub-goals one after the other (Step 6: the next one within
+#: ``switch_radius``), no re-planning, no margin on the body.
+ARTICLE_IACODWA = FusionConfig(planner="iaco", planner_params={"R": 0.5}, improved_dwa=True)
+
+#: Our refinements of the article's fusion, each a named switch: the FusionConfig fields it
+#: sets (reasons and measurements in docs/DWA.md, "Fusion"; each switched alone in the ablation
+#: table, ``python scripts/ablate_fusion.py``). ``iacodwa-plus`` has them all.
+REFINEMENTS: dict[str, dict[str, Any]] = {
+    # ants ranked by their key-node length, bounded pheromone, the key-node path pulled taut
+    # (planner ``iaco-fusion`` = ``iaco-taut``, docs/PLANNERS.md "Extensions")
+    "taut_planner": {"planner": "iaco-fusion"},
+    "route_clearance": {"route_clearance": 0.1},
+    "sight_switching": {"advance": "sight"},
+    "adaptive_horizon": {"horizon": "adaptive"},
+    "corner_speed": {"corner_tolerance": 0.05, "corner_turn_rate": 0.7},
+    "turn_rate_cap": {"turn_rate_cap": math.radians(90.0)},
+    "turn_on_the_spot": {"align_tolerance": math.radians(10.0)},
+    "centre_safety": {"safety_reference": "centre"},
+    "braking_admissibility": {"admissibility": "braking"},
+    "replanning": {"max_replans": 5},
 }
 
+
+def refined(base: FusionConfig, names: Any = tuple(REFINEMENTS)) -> FusionConfig:
+    """``base`` with the refinements ``names`` (keys of :data:`REFINEMENTS`) switched on."""
+    names = list(names)
+    reject_unknown("refined", names, REFINEMENTS, what="refinement")
+    fields: dict[str, Any] = {}
+    for name in names:
+        fields.update(REFINEMENTS[name])
+    return dataclasses.replace(base, **fields)
+
+
+def unrefined(base: FusionConfig, names: Any) -> FusionConfig:
+    """``base`` with the refinements ``names`` switched back to the article's values."""
+    names = list(names)
+    reject_unknown("unrefined", names, REFINEMENTS, what="refinement")
+    fields: dict[str, Any] = {}
+    for name in names:
+        fields.update({k: getattr(ARTICLE_IACODWA, k) for k in REFINEMENTS[name]})
+    return dataclasses.replace(base, **fields)
+
+
+#: Our tracking refinements without the planner's (for fusions of other global planners).
+_TRACKING = [name for name in REFINEMENTS if name != "taut_planner"]
+
 PRESETS: dict[str, FusionConfig] = {
+    # The article's traditional DWA (Eq. 23) and improved DWA (Eq. 26), straight at the goal.
     "dwa": FusionConfig(planner=None, improved_dwa=False),
     "idwa": FusionConfig(planner=None, improved_dwa=True),
-    # IACO with the refinements of docs/PLANNERS.md ("iaco-fusion") and R = 0.5, the paper's
-    # fusion experiments (Section 6.3.1).
-    "iacodwa": FusionConfig(
-        planner="iaco-fusion", planner_params={"R": 0.5}, improved_dwa=True, **_TRACKING
-    ),
-    # The existing fusion: the traditional ACO's grid path, every corner of it a sub-goal in
-    # turn (Step 6 as written: no skipping of key nodes in sight, which would amount to the key-
-    # node optimisation of IACO, Section 3.2.4), the traditional DWA; the same tracking fixes.
+    "iacodwa": ARTICLE_IACODWA,
+    # Ours: the article's fusion with every refinement of REFINEMENTS.
+    "iacodwa-plus": refined(ARTICLE_IACODWA),
+    # The stand-in for the existing fusion [35]: the traditional ACO's grid path, every corner
+    # of it a sub-goal in turn (Step 6 as written: no skipping of key nodes in sight, which would
+    # amount to the key-node optimisation of IACO, Section 3.2.4), the traditional DWA with the
+    # weights the article gives for [35] (Section 6.3.1: sigma 0.3, tau 0.05, gamma 0.2).
     "acodwa": FusionConfig(
-        planner="aco", improved_dwa=False, route="corners", **{**_TRACKING, "advance": "radius"}
+        planner="aco",
+        improved_dwa=False,
+        route="corners",
+        dwa_params={"sigma": 0.3, "tau": 0.05, "gamma": 0.2},
     ),
-    "astar-dwa": FusionConfig(planner="astar-key", improved_dwa=True, **_TRACKING),
-    "theta-dwa": FusionConfig(planner="theta", improved_dwa=True, route="corners", **_TRACKING),
+    # Baselines of ours: A* + key nodes and Theta*, tracked with our refinements.
+    "astar-dwa": refined(FusionConfig(planner="astar-key", improved_dwa=True), _TRACKING),
+    "theta-dwa": refined(
+        FusionConfig(planner="theta", improved_dwa=True, route="corners"), _TRACKING
+    ),
 }
 
 

@@ -38,6 +38,7 @@ POLICIES: dict[str, Callable[..., Policy]] = {
     "dwa": _fusion("dwa"),
     "idwa": _fusion("idwa"),
     "iacodwa": _fusion("iacodwa"),
+    "iacodwa-plus": _fusion("iacodwa-plus"),
     "acodwa": _fusion("acodwa"),
     "astar-dwa": _fusion("astar-dwa"),
     "theta-dwa": _fusion("theta-dwa"),
@@ -47,14 +48,17 @@ POLICIES: dict[str, Callable[..., Policy]] = {
 
 DESCRIPTIONS: dict[str, str] = {
     "random": "uniform random actions",
-    "dwa": "traditional DWA (Eq. 23) straight to the goal, no global path",
-    "idwa": "improved DWA (Eq. 26) straight to the goal, no global path",
-    "iacodwa": "the paper's IACO global path + improved DWA tracking its key nodes",
-    "acodwa": "traditional ACO global path + traditional DWA tracking (existing fusion)",
-    "astar-dwa": "A* + key nodes, tracked by the improved DWA",
-    "theta-dwa": "Theta*, tracked by the improved DWA",
-    "ppo": "a stable-baselines3 PPO model (--model, default models/ppo)",
-    "sac": "a stable-baselines3 SAC model (--model, default models/sac)",
+    "dwa": "the article's traditional DWA (Eq. 23) straight to the goal, no global path",
+    "idwa": "the article's improved DWA (Eq. 26) straight to the goal, no global path",
+    "iacodwa": "the article's IACO-DWA as published: IACO's key nodes tracked by the IDWA",
+    "iacodwa-plus": "ours: the article's IACO-DWA with our refinements (taut IACO path, "
+    "route clearance, switching by sight, adaptive horizon, corner speed, ...)",
+    "acodwa": "stand-in for the article's [35]: traditional ACO + traditional DWA "
+    "with [35]'s weights",
+    "astar-dwa": "ours: A* + key nodes, tracked by the IDWA with our refinements",
+    "theta-dwa": "ours: Theta*, tracked by the IDWA with our refinements",
+    "ppo": "ours: a PPO model trained here (--model, default the shipped planners/models/ppo)",
+    "sac": "ours: a SAC model trained here (--model, default the shipped planners/models/sac)",
 }
 
 

@@ -22,7 +22,14 @@ import numpy as np
 
 
 class Policy:
-    """Base class: a policy that ignores the map. Subclasses override ``act``."""
+    """Base class: a policy that ignores the map. Subclasses override ``act``.
+
+    A policy that drives from the robot's pose (``needs_info``) must see the env's reset
+    info first: :meth:`predict` before :meth:`reset` raises a ``RuntimeError`` saying so.
+    """
+
+    #: Whether ``act`` reads the pose from the reset / step info (scripted controllers).
+    needs_info = True
 
     #: global path (N, 2) in metres and key nodes (K, 2), for plots; empty if none.
     global_path: np.ndarray
@@ -55,7 +62,18 @@ class Policy:
         episode_start: Any = None,
         deterministic: bool = True,
     ) -> tuple[np.ndarray, Any]:
-        """SB3-style: one observation, or a batch of one (as from a VecEnv)."""
+        """SB3-style: one observation, or a batch of one (as from a VecEnv).
+
+        Raises:
+            RuntimeError: a policy with ``needs_info`` has not been reset yet.
+        """
+        if self.needs_info and "pose" not in self.info:
+            raise RuntimeError(
+                f"{type(self).__name__}.predict called before reset: call"
+                " policy.reset(obs, info) after every env.reset and policy.observe(info)"
+                " after every env.step, or wrap the env in planners.policy.PolicyFeed"
+                " (PolicyFeed(env, policy)), which does both"
+            )
         obs = observation
         batched = isinstance(obs, np.ndarray) and obs.ndim == 2
         if isinstance(obs, dict):
@@ -72,23 +90,43 @@ class Policy:
 class RandomPolicy(Policy):
     """Uniform random actions from the policy's own generator."""
 
+    needs_info = False
+
     def act(self, obs: np.ndarray) -> np.ndarray:
         return self.rng.uniform(-1.0, 1.0, size=2).astype(np.float32)
 
 
 class PolicyFeed(gym.Wrapper):
-    """Feeds ``reset`` and ``step`` info to a policy, for loops that only pass observations."""
+    """Feeds ``reset`` and ``step`` info to a policy, for loops that only pass observations.
 
-    def __init__(self, env: gym.Env, policy: Policy) -> None:
+    With ``overlay`` (the default), the policy's global path and key nodes also go to the
+    env's public ``set_overlay`` (found through any wrapper with ``get_wrapper_attr``) after
+    every reset and step, so frames recorded outside this wrapper (gymnasium's
+    ``RecordVideo``) show them.
+    """
+
+    def __init__(self, env: gym.Env, policy: Policy, overlay: bool = True) -> None:
         super().__init__(env)
         self.policy = policy
+        self.overlay = overlay
 
     def reset(self, **kwargs: Any):
         obs, info = self.env.reset(**kwargs)
         self.policy.reset(obs, info)
+        self._share_overlay()
         return obs, info
 
     def step(self, action: Any):
         obs, reward, terminated, truncated, info = self.env.step(action)
         self.policy.observe(info)
+        self._share_overlay()
         return obs, reward, terminated, truncated, info
+
+    def _share_overlay(self) -> None:
+        if not self.overlay or not len(self.policy.global_path):
+            return
+        try:
+            setter = self.env.get_wrapper_attr("set_overlay")
+        except AttributeError:
+            return
+        setter(path=self.policy.global_path, key_nodes=self.policy.key_nodes)

@@ -7,7 +7,9 @@ astar          A*, 8-connected, octile heuristic (optimal on the grid)
 astar-key      A* followed by the key-node shortening of Section 3.2.4
 theta          Theta* (any-angle)
 visibility     exact any-angle shortest path (visibility graph over obstacle corners)
-aco            traditional ACO, Eqs. (1)-(4): m 50, NC 100, alpha 1, beta 7, rho 0.3, Q 1
+aco            traditional ACO, Eqs. (1)-(4): m 50, NC 100, alpha 1, beta 7, rho 0.3, Q 1,
+               eta = 1/d_je (the reading that reproduces the article's ACO results)
+aco-edge       the same with eta = 1/d_ij, Eq. (1) as printed (no diagonal moves at beta 7)
 iaco-exp1      + pseudo-random transition (Eq. 7), adaptive q0 (Eq. 8), alpha/beta (Eq. 9)
 iaco-exp2      + the heuristic of Eqs. (5)-(6), a 0.7, b 0.3
 iaco-exp3      + dynamic grading, differentiated update, reward/penalty (Eqs. 10-17), R 0.95
@@ -89,6 +91,9 @@ PLANNERS: dict[str, PlannerSpec] = {
         VisibilityGraph, VisibilityConfig, {}, "exact any-angle shortest path"
     ),
     "aco": PlannerSpec(AntColonyPlanner, ACOConfig, {}, "traditional ACO, Eqs. (1)-(4)"),
+    "aco-edge": PlannerSpec(
+        AntColonyPlanner, ACOConfig, {"heuristic": "edge"}, "ACO, eta = 1/d_ij as printed"
+    ),
     "iaco-exp1": PlannerSpec(
         AntColonyPlanner, ACOConfig, _IACO_EXP1, "ACO + Eqs. (7)-(9) (gradient experiment 1)"
     ),

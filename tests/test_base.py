@@ -6,6 +6,7 @@ import math
 import time
 
 import numpy as np
+import pytest
 
 from iacodwa_gym.maps import OccupancyGrid
 from planners.base import PlanResult, PlanStatus, failed_result, found_result, validate_query
@@ -31,3 +32,15 @@ def test_failed_result_and_validate_query():
     assert failed.status is PlanStatus.INVALID_QUERY
     r = failed_result(PlanResult(PlanStatus.NO_PATH), time.perf_counter() - 1.0)
     assert r.time_s >= 1.0 and math.isinf(r.length)
+
+
+@pytest.mark.parametrize("name", ["astar", "theta", "visibility", "iaco", "aco", "iaco-fusion"])
+@pytest.mark.parametrize("start", ["ab", {"x": 1}, [1.0], None])
+def test_malformed_query_is_an_invalid_query_status_not_an_exception(name, start):
+    from iacodwa_gym.maps import load_map
+    from planners.registry import make_planner
+
+    grid = load_map("aco_classic_20x20")
+    result = make_planner(name).plan(grid, start, grid.meta.goal)
+    assert result.status == PlanStatus.INVALID_QUERY and not result.found
+    assert "start must be two finite numbers" in result.message

@@ -389,3 +389,81 @@ def _has_map(name: str) -> bool:
         return True
     except Exception:  # noqa: BLE001
         return False
+
+
+# ------------------------------------------------------------------ copies and misuse (#14)
+def _drive_into_the_wall(wall_map):
+    env = IndoorAGVEnv(
+        map=wall_map(),
+        start=(8.8, 2.5, 0.0),
+        goal=(1.5, 2.5),
+        max_steps=500,
+        sensor_noise=0.01,
+        actuation_noise=0.05,
+        on_collision="continue",
+    )
+    env.reset(seed=5)
+    for _ in range(80):
+        *_, info = env.step(np.array([1.0, 0.0], np.float32))
+        if info["collision"]:
+            break
+    assert info["collision"], "the robot should be pressed against the wall"
+    return env
+
+
+@pytest.mark.parametrize("how", ["pickle", "deepcopy"])
+def test_copy_taken_at_a_wall_contact_continues_exactly(wall_map, how):
+    env = _drive_into_the_wall(wall_map)
+    clone = pickle.loads(pickle.dumps(env)) if how == "pickle" else copy.deepcopy(env)
+    rng = np.random.default_rng(1)
+    actions = np.vstack([np.tile([1.0, 0.3], (20, 1)), rng.uniform(-1, 1, (30, 2))])
+    for a in actions.astype(np.float32):
+        ref, got = env.step(a), clone.step(a)
+        assert same(ref, got)
+        assert ref[4]["pose"] == got[4]["pose"]
+    assert np.array_equal(clone.trajectory, env.trajectory)
+
+
+def test_step_after_the_episode_ended_is_an_error(wall_map):
+    env = IndoorAGVEnv(map=wall_map(), start=(1.5, 2.5, 0.0), goal=(8.5, 2.5), max_steps=3)
+    env.reset(seed=0)
+    for _ in range(3):
+        *_, trunc, _ = env.step(np.zeros(2, np.float32))
+    assert trunc
+    with pytest.raises(RuntimeError, match="episode has ended.*call reset"):
+        env.step(np.zeros(2, np.float32))
+    env.reset(seed=0)
+    env.step(np.zeros(2, np.float32))  # a reset starts a new episode
+
+
+@pytest.mark.parametrize(
+    "action", ["12", b"12", {"a": 1}, {0: 0.1, 1: 0.2}, [[0.1, 0.2]], [0.1], [True, False], None]
+)
+def test_malformed_actions_name_the_action_space(action):
+    env = IndoorAGVEnv(map="aco_classic_20x20")
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=r"shape \(2,\) in the action space Box\(-1\.0, 1\.0"):
+        env.step(action)
+
+
+def test_actions_as_lists_tuples_and_int_arrays_still_work():
+    a, b = IndoorAGVEnv(map="aco_classic_20x20"), IndoorAGVEnv(map="aco_classic_20x20")
+    a.reset(seed=0)
+    b.reset(seed=0)
+    for act in ([0.5, -0.25], (0.5, -0.25)):
+        assert same(a.step(np.array(act, np.float64)), b.step(act))
+    assert same(a.step(np.array([1, 0])), b.step([1, 0]))
+
+
+@pytest.mark.parametrize(
+    "options, message",
+    [
+        ("map=caves", "reset options must be a dict"),
+        ([("start", 1)], "must be a dict"),
+        ({"strat": (1, 1)}, "unknown reset option 'strat'"),
+    ],
+)
+def test_bad_reset_options_are_named(options, message):
+    env = IndoorAGVEnv(map="aco_classic_20x20")
+    with pytest.raises(ConfigError, match=message):
+        env.reset(seed=0, options=options)

@@ -1,10 +1,15 @@
 """scripts/evaluate.py end to end: options, outputs, parallel = serial, bad input."""
 
 import csv
+import fcntl
 import json
+import os
+import zipfile
+from pathlib import Path
 
 import pytest
 
+from iacodwa_bench import evaluation
 from iacodwa_bench.commands import evaluate
 
 SMALL = ["--map", "rectangles", "--episodes", "2", "--no-progress"]
@@ -237,3 +242,260 @@ def test_json_is_strict_when_no_episode_succeeds(tmp_path):
     assert "NaN" not in text and "Infinity" not in text
     summary = json.loads(text)["summary"]["random"]
     assert summary["successes"] == 0 and summary["path_length"]["best"] is None
+
+
+def test_table_has_success_collision_timeout_and_other_reason_columns():
+    from iacodwa_bench.evaluation import format_table
+    from iacodwa_bench.summary import summarise
+
+    base = {"policy": "p", "collision": False, "path_length": 3.0}
+    eps = [
+        {**base, "success": True, "reason": "goal"},
+        {**base, "success": False, "reason": "timeout"},
+        {**base, "success": False, "reason": "stalled"},
+        {**base, "success": False, "reason": "collision", "collision": True},
+    ]
+    summary = summarise(eps)
+    assert summary["p"]["reasons"] == {"goal": 1, "timeout": 1, "stalled": 1, "collision": 1}
+    lines = format_table(summary).splitlines()
+    header = lines[0].split()
+    assert header[:6] == ["policy", "stat", "success", "collisions", "timeouts", "stalled"]
+    assert lines[2].split()[2:6] == ["1/4", "1", "1", "1"]
+    assert not any("model" in line for line in lines)
+    summary["p"]["model"] = "runs/ppo/best_model.zip"
+    assert format_table(summary).splitlines()[-1] == "p: model runs/ppo/best_model.zip"
+
+
+def test_progress_goes_to_stderr_and_stdout_keeps_the_table(capsys):
+    assert evaluate.main(["--policy", "random", "--map", "rectangles", "--episodes", "2"]) == 0
+    out, err = capsys.readouterr()
+    assert "episodes: 2/2" in err and "episodes:" not in out
+    assert out.splitlines()[1].split()[:5] == [
+        "policy",
+        "stat",
+        "success",
+        "collisions",
+        "timeouts",
+    ]
+
+
+def test_model_file_is_named_in_the_table_json_and_csv(tmp_path, capsys):
+    pytest.importorskip("stable_baselines3")
+    from planners.learned import DEFAULT_MODEL_DIR
+
+    # the safe format where it is shipped, else the SB3 .zip (trusted: it is the project's own)
+    model = DEFAULT_MODEL_DIR / "ppo" / "best_policy.json"
+    extra = []
+    if not model.is_file():
+        model = DEFAULT_MODEL_DIR / "ppo" / "best_model.zip"
+        if "--trust-model" in evaluate.build_parser()._option_string_actions:
+            extra = ["--trust-model"]
+    out_json, out_csv = tmp_path / "e.json", tmp_path / "e.csv"
+    argv = ["--policy", "ppo", "--model", str(model), *extra, *SMALL, "--episodes", "1"]
+    rc = evaluate.main([*argv, "--json", str(out_json), "--csv", str(out_csv)])
+    if rc == 2 and "refused" in capsys.readouterr().err:
+        pytest.skip("this checkout refuses the shipped model without a trust option")
+    assert rc == 0
+    text = capsys.readouterr().out
+    assert f"model {model}" in text.splitlines()[0]
+    assert f"ppo: model {model}" in text
+    doc = json.loads(out_json.read_text())
+    assert doc["model"] == str(model) and doc["summary"]["ppo"]["model"] == str(model)
+    assert doc["episodes"][0]["model"] == str(model)
+    assert {"timeouts", "collisions", "successes", "reasons"} <= set(doc["summary"]["ppo"])
+    row = next(csv.DictReader(out_csv.open()))
+    assert row["model"] == str(model) and {"success", "collision", "timeout", "reason"} <= set(row)
+
+
+# ------------------------------------------------ safe, bounded, no work lost (#14)
+MODELS = Path(__file__).resolve().parents[1] / "planners" / "models"
+TINY = ["--policy", "random", "--map", "aco_classic_20x20", "--env", "max_steps=5", "--no-progress"]
+
+
+def _one_line_error(capsys) -> str:
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert len(lines) == 1, err
+    return lines[0]
+
+
+def test_booby_trapped_model_zip_is_refused_and_runs_nothing(tmp_path, capsys):
+    from test_learned import _booby_trapped_zip
+
+    marker = tmp_path / "pwned"
+    bad = _booby_trapped_zip(tmp_path / "evil.zip", marker)
+    rc = evaluate.main(["--policy", "ppo", "--model", str(bad), "--episodes", "1", "--no-progress"])
+    assert rc == 2
+    line = _one_line_error(capsys)
+    assert "pickle" in line and "--trust-model" in line and "--convert" in line
+    assert not marker.exists()
+
+
+@pytest.mark.parametrize("what", ["empty zip", "sac zip as ppo", "dict observation"])
+def test_bad_models_are_clean_errors(tmp_path, capsys, what):
+    argv = ["--policy", "ppo", "--episodes", "1", "--no-progress", "--trust-model"]
+    if what == "empty zip":
+        path = tmp_path / "e.zip"
+        zipfile.ZipFile(path, "w").close()
+        argv += ["--model", str(path)]
+        message = "not a stable-baselines3 model"
+    elif what == "sac zip as ppo":
+        argv += ["--model", str(MODELS / "sac" / "best_model.zip")]
+        message = "holds a sac model, not a ppo model"
+    else:
+        argv += ["--env", "observation=dict"]
+        message = "trained on observations"
+    assert evaluate.main(argv) == 2
+    assert message in _one_line_error(capsys)
+
+
+def test_model_with_a_policy_that_takes_none_is_an_error(capsys):
+    with pytest.raises(SystemExit) as exc:
+        evaluate.main(["--policy", "random", "--model", str(MODELS / "ppo"), "--no-progress"])
+    assert exc.value.code == 2
+    assert "take no model" in capsys.readouterr().err
+
+
+def test_too_many_workers_is_an_error_and_extra_workers_are_not_started(capsys, monkeypatch):
+    n = 4 * (os.cpu_count() or 1) + 1
+    assert evaluate.main([*TINY, "--workers", str(n)]) == 2
+    assert "more than 4 x" in _one_line_error(capsys)
+    seen = {}
+
+    def spy(specs, workers=1, **kw):
+        seen["workers"] = workers
+        return real(specs, workers=workers, **kw)
+
+    real = evaluation.evaluate
+    monkeypatch.setattr(evaluate, "evaluate", spy)
+    assert evaluate.main([*TINY, "--episodes", "2", "--workers", "8"]) == 0
+    assert seen["workers"] == 2  # clamped to the episodes
+
+
+def test_unwritable_outputs_fail_before_the_first_episode(tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(evaluation, "run_episode", lambda spec: pytest.fail("played"))
+    afile = tmp_path / "file"
+    afile.write_text("x")
+    for option in ("--json", "--csv", "--plot"):
+        assert evaluate.main([*TINY, option, str(afile / "sub" / "out.x")]) == 2
+        assert option in _one_line_error(capsys)
+    assert evaluate.main([*TINY, "--json", str(tmp_path)]) == 2  # a directory
+    assert "is a directory" in _one_line_error(capsys)
+
+
+def test_existing_output_needs_force(tmp_path, capsys):
+    out = tmp_path / "e.json"
+    out.write_text("precious")
+    assert evaluate.main([*TINY, "--json", str(out)]) == 2
+    assert "exists; give --force" in _one_line_error(capsys)
+    assert out.read_text() == "precious"
+    assert evaluate.main([*TINY, "--json", str(out), "--force"]) == 0
+    assert json.loads(out.read_text())["episodes"][0]["policy"] == "random"
+
+
+def test_episodes_are_journaled_and_a_rerun_resumes(tmp_path, monkeypatch):
+    out = tmp_path / "e.json"
+    journal = tmp_path / "e.episodes.jsonl"
+    assert evaluate.main([*TINY, "--episodes", "2", "--json", str(out)]) == 0
+    lines = journal.read_text().splitlines()
+    assert len(lines) == 2 and all(
+        json.loads(line)["episode"]["policy"] == "random" for line in lines
+    )
+    assert "NaN" not in journal.read_text()
+    first = json.loads(out.read_text())
+    out.unlink()  # as if the run had died before its summary
+    played = []
+    real = evaluation.run_episode
+    monkeypatch.setattr(
+        evaluation, "run_episode", lambda spec: played.append(spec.seed) or real(spec)
+    )
+    assert evaluate.main([*TINY, "--episodes", "4", "--json", str(out)]) == 0
+    assert played == [2, 3]  # seeds 0, 1 came from the journal
+    doc = json.loads(out.read_text())
+    assert [e["seed"] for e in doc["episodes"]] == [0, 1, 2, 3]
+    assert doc["episodes"][:2] == first["episodes"]
+    assert len(journal.read_text().splitlines()) == 4
+
+
+def test_ctrl_c_keeps_finished_episodes(tmp_path, monkeypatch, capsys):
+    journal = tmp_path / "j.jsonl"
+    real = evaluation.run_episode
+
+    def interrupt_at_seed_2(spec):
+        if spec.seed == 2:
+            raise KeyboardInterrupt
+        return real(spec)
+
+    monkeypatch.setattr(evaluation, "run_episode", interrupt_at_seed_2)
+    assert evaluate.main([*TINY, "--episodes", "4", "--jsonl", str(journal)]) == 130
+    assert "2 finished episode(s) kept" in capsys.readouterr().err
+    assert [json.loads(x)["episode"]["seed"] for x in journal.read_text().splitlines()] == [0, 1]
+
+
+def test_a_second_run_on_the_same_output_is_refused(tmp_path, capsys):
+    out = tmp_path / "e.json"
+    lock = tmp_path / "e.episodes.jsonl.lock"
+    with lock.open("w") as held:
+        fcntl.flock(held, fcntl.LOCK_EX | fcntl.LOCK_NB)  # another run holds it
+        assert evaluate.main([*TINY, "--json", str(out)]) == 2
+        assert "another run is writing" in _one_line_error(capsys)
+    assert not out.exists()
+    assert evaluate.main([*TINY, "--json", str(out)]) == 0
+
+
+_REAL_RUN_EPISODE = evaluation.run_episode
+
+
+def _die_on_seed_1(spec):
+    """An episode that kills its worker process (kill -9) on seed 1."""
+    if spec.seed == 1:
+        os.kill(os.getpid(), 9)
+    return _REAL_RUN_EPISODE(spec)
+
+
+def test_a_killed_worker_loses_no_finished_episode(tmp_path, monkeypatch, capsys):
+    specs = [
+        evaluation.EpisodeSpec("random", s, {"map": "aco_classic_20x20", "max_steps": 5})
+        for s in (0, 2, 1)
+    ]
+    kept = {}
+    with pytest.raises(evaluation.EpisodesLost) as exc:
+        evaluation.evaluate(specs, workers=2, on_result=kept.__setitem__, episode_fn=_die_on_seed_1)
+    assert 2 in exc.value.lost and set(exc.value.results) == set(kept)
+    assert set(exc.value.results) | set(exc.value.lost) == {0, 1, 2}
+    # end to end: exit 1, the finished episodes kept in the journal, a rerun plays the rest
+    journal, out = tmp_path / "k.jsonl", tmp_path / "k.json"
+    argv = [*TINY, "--episodes", "3", "--workers", "2", "--jsonl", str(journal), "--json", str(out)]
+    monkeypatch.setattr(evaluation, "run_episode", _die_on_seed_1)
+    assert evaluate.main(argv) == 1
+    err = capsys.readouterr().err
+    assert "a worker process died" in err and "random seed 1" in err and "Traceback" not in err
+    assert not out.exists()
+    finished = [json.loads(x)["episode"]["seed"] for x in journal.read_text().splitlines()]
+    assert 1 not in finished
+    monkeypatch.setattr(evaluation, "run_episode", _REAL_RUN_EPISODE)
+    assert evaluate.main(argv) == 0
+    assert [e["seed"] for e in json.loads(out.read_text())["episodes"]] == [0, 1, 2]
+
+
+def test_caves_with_a_fixed_start_checks_every_seed_first(monkeypatch, capsys):
+    monkeypatch.setattr(evaluation, "run_episode", lambda spec: pytest.fail("played"))
+    argv = ["--policy", "random", "--map", "caves", "--map-size", "20", "--start", "1.5,1.5"]
+    argv += ["--goal", "17.5,17.5", "--episodes", "3", "--no-progress"]
+    assert evaluate.main(argv) == 2
+    assert "seed 1:" in _one_line_error(capsys)
+
+
+@pytest.mark.parametrize("start", [["--start", "-2.25,3.0"], ["--start", "-2.25", "3.0"]])
+def test_negative_coordinates_reach_the_env(start, capsys):
+    assert evaluate.main([*TINY, *start]) == 2
+    line = _one_line_error(capsys)
+    assert "(-2.25, 3.0)" in line or "-2.25" in line  # the env's own check, not argparse's
+
+
+def test_help_documents_the_exit_codes(capsys):
+    with pytest.raises(SystemExit):
+        evaluate.main(["--help"])
+    out = capsys.readouterr().out
+    assert "exit status:" in out and "0  done" in out and "2  bad input" in out

@@ -1,13 +1,23 @@
 """The fusion policies (global planner + DWA) in IndoorAGV-v0."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
 import iacodwa_gym  # noqa: F401
 from iacodwa_bench.evaluation import EpisodeSpec, run_episode
-from iacodwa_gym.maps import OccupancyGrid
+from iacodwa_gym.maps import OccupancyGrid, load_map
 from iacodwa_gym.robot import get_preset
-from planners.fusion import PRESETS, FusionConfig, make_fusion_policy
+from planners.fusion import (
+    ARTICLE_IACODWA,
+    PRESETS,
+    REFINEMENTS,
+    FusionConfig,
+    make_fusion_policy,
+    refined,
+    unrefined,
+)
 from planners.policies import make_policy
 from planners.registry import make_planner
 
@@ -37,7 +47,7 @@ def test_unknown_preset_and_option_are_named():
     with pytest.raises(ValueError, match="unknown fusion preset 'x'"):
         make_fusion_policy("x")
     with pytest.raises(ValueError, match=r"unknown option 'bogus'.*valid: .*switch_radius"):
-        make_fusion_policy("iacodwa", bogus=1)
+        make_fusion_policy("iacodwa-plus", bogus=1)
     with pytest.raises(ValueError, match="switch_radius"):
         FusionConfig(switch_radius=-1.0)
     with pytest.raises(ValueError, match="obstacles"):
@@ -109,7 +119,7 @@ def test_switch_needs_sight_keeps_a_key_node_whose_next_one_is_behind_the_wall()
 
 def test_inside_the_margin_the_sub_goal_lies_up_the_distance_field():
     grid = open_room(12, wall=(slice(0, 9), 6))  # x 6-7, y 3-12
-    policy = make_policy("iacodwa", seed=0)
+    policy = make_policy("iacodwa-plus", seed=0)
     policy.reset(None, planner_info(grid, (1.5, 10.5), (10.5, 10.5)))
     goals = []
     step = policy.dwa.step
@@ -134,7 +144,7 @@ def test_inside_the_margin_the_sub_goal_lies_up_the_distance_field():
 
 def test_replans_from_the_current_pose_when_stuck():
     grid = open_room(12, wall=(slice(0, 9), 6))
-    policy = make_policy("iacodwa", seed=1, stuck_time=1.0)
+    policy = make_policy("iacodwa-plus", seed=1, stuck_time=1.0)
     policy.reset(None, planner_info(grid, (1.5, 10.5), (10.5, 10.5)))
     assert policy.replans == 0
     stuck_pose = (2.0, 9.0, 0.0)
@@ -158,7 +168,9 @@ def test_pure_dwa_never_replans():
     assert len(policy.global_path) == 0
 
 
-@pytest.mark.parametrize("name", ["iacodwa", "astar-dwa", "theta-dwa", "acodwa"])
+# Not acodwa: the [35] stand-in (traditional DWA with [35]'s weights, tau 0.05) stalls short of
+# its sub-goals (docs/DWA.md, "The article's method").
+@pytest.mark.parametrize("name", ["iacodwa", "iacodwa-plus", "astar-dwa", "theta-dwa"])
 def test_fusion_policies_reach_the_goal_around_a_wall(name):
     env_kwargs = {
         "map": open_room(12, wall=(slice(0, 8), 6)),
@@ -175,8 +187,8 @@ def test_fusion_policies_reach_the_goal_around_a_wall(name):
 
 def test_episodes_are_deterministic_under_a_seed():
     env_kwargs = {"map": "rectangles", "map_size": 14}
-    a = run_episode(EpisodeSpec("iacodwa", 5, env_kwargs, record_trajectory=True))
-    b = run_episode(EpisodeSpec("iacodwa", 5, env_kwargs, record_trajectory=True))
+    a = run_episode(EpisodeSpec("iacodwa-plus", 5, env_kwargs, record_trajectory=True))
+    b = run_episode(EpisodeSpec("iacodwa-plus", 5, env_kwargs, record_trajectory=True))
     assert a["trajectory"] == b["trajectory"]
     assert a["global_path"] == b["global_path"]
 
@@ -210,7 +222,7 @@ def test_planner_dwa_params_and_types_are_checked_at_construction():
     with pytest.raises(ValueError, match="FusionConfig.planner: .*unknown planner 'nope'"):
         FusionConfig(planner="nope")
     with pytest.raises(ValueError, match=r"FusionConfig.planner: .*unknown parameter 'Rr'"):
-        make_fusion_policy("iacodwa", planner_params={"Rr": 0.5})
+        make_fusion_policy("iacodwa-plus", planner_params={"Rr": 0.5})
     with pytest.raises(
         ValueError, match=r"dwa_params: unknown DWAConfig field 'v_maxx'.*valid: .*v_max"
     ):
@@ -228,15 +240,46 @@ def test_planner_dwa_params_and_types_are_checked_at_construction():
     assert FusionConfig(planner=None, planner_params={"anything": 1}).planner is None
 
 
-def test_iacodwa_uses_the_recommended_iaco_variant():
-    assert PRESETS["iacodwa"].planner == "iaco-fusion"
-    assert PRESETS["iacodwa"].planner_params == {"R": 0.5}
-    assert PRESETS["acodwa"].planner == "aco" and not PRESETS["acodwa"].improved_dwa
+def test_iacodwa_is_the_article_and_iacodwa_plus_adds_exactly_the_named_refinements():
+    article = PRESETS["iacodwa"]
+    assert article == ARTICLE_IACODWA
+    assert article.planner == "iaco" and article.planner_params == {"R": 0.5}
+    assert article.improved_dwa and article.route == "key_nodes" and article.advance == "radius"
+    # The one reading added for safety (docs/DWA.md): a 3 cm margin on the body the DWA checks.
+    assert article.body_margin == 0.03 and article.max_replans == 0
+    assert article.dwa_params == {}  # Table 2's DWA
+    plus = PRESETS["iacodwa-plus"]
+    assert plus.planner == "iaco-fusion" and plus.planner_params == {"R": 0.5}
+    changed = {
+        f.name
+        for f in dataclasses.fields(FusionConfig)
+        if getattr(plus, f.name) != getattr(article, f.name)
+    }
+    named = {field for fields in REFINEMENTS.values() for field in fields}
+    assert changed == named  # every difference is a named switch, and every switch differs
+    assert refined(article) == plus
+    assert unrefined(plus, REFINEMENTS) == article
+    for name in REFINEMENTS:
+        assert unrefined(refined(article, [name]), [name]) == article
+    with pytest.raises(ValueError, match="unknown refinement 'taut'"):
+        refined(article, ["taut"])
+    # The [35] stand-in: traditional ACO + traditional DWA with [35]'s weights (Section 6.3.1).
+    aco = PRESETS["acodwa"]
+    assert aco.planner == "aco" and not aco.improved_dwa and aco.route == "corners"
+    assert aco.dwa_params == {"sigma": 0.3, "tau": 0.05, "gamma": 0.2}
+    assert aco.body_margin == 0.03 and aco.max_replans == 0
+
+
+@pytest.mark.parametrize("map_name", ["aco_classic_20x20", "paper_env2_20x20"])
+def test_the_articles_iacodwa_reaches_the_goal(map_name):
+    ep = run_episode(EpisodeSpec("iacodwa", 0, {"map": map_name}))
+    assert ep["reason"] == "goal", ep["reason"]
+    assert ep["replans"] == 0
 
 
 def test_speed_limit_is_lower_before_sharper_turns_and_rises_with_distance():
     grid = open_room(12)
-    policy = make_policy("iacodwa", seed=0)
+    policy = make_policy("iacodwa-plus", seed=0)
     policy.reset(None, planner_info(grid, (1.5, 1.5), (10.5, 10.5)))
     pose = np.array([2.0, 2.0, 0.0])
     goal = np.array([4.0, 2.0])
@@ -258,19 +301,19 @@ def test_evaluation_time_adapts_to_the_sub_goal():
     here = np.array([2.0, 2.0, 0.0])
     far, near = np.array([10.0, 2.0]), np.array([2.7, 2.0])
     # Distance only: the time to reach the sub-goal at top speed, within [min, predict_time].
-    dist = make_policy("iacodwa", seed=0, turn_eval=False)
+    dist = make_policy("iacodwa-plus", seed=0, turn_eval=False)
     dist.reset(None, info)
     v_max, t_max = dist.dwa.config.v_max, dist.dwa.config.predict_time
     assert dist._eval_time(far, here) == pytest.approx(t_max)
     assert dist._eval_time(near, here) == pytest.approx(0.7 / v_max)
     # With the turn: facing the sub-goal, scored early; facing away, up to the full period.
-    turn = make_policy("iacodwa", seed=0)
+    turn = make_policy("iacodwa-plus", seed=0)
     turn.reset(None, info)
     assert turn._eval_time(far, here) == pytest.approx(turn.config.min_eval_time)
     behind = np.array([2.0, 2.0, np.pi])
     assert turn._eval_time(far, behind) == pytest.approx(t_max)
     assert turn._eval_time(far, here) < turn._eval_time(far, np.array([2.0, 2.0, 1.0]))
-    fixed = make_policy("iacodwa", seed=0, horizon="fixed")
+    fixed = make_policy("iacodwa-plus", seed=0, horizon="fixed")
     fixed.reset(None, info)
     assert fixed._eval_time(near, here) is None
 
@@ -310,7 +353,7 @@ SHIPPED = (
 @pytest.mark.slow
 @pytest.mark.parametrize("map_name", SHIPPED)
 def test_iacodwa_reaches_the_goal_on_every_shipped_map(map_name):
-    ep = run_episode(EpisodeSpec("iacodwa", 0, {"map": map_name}))
+    ep = run_episode(EpisodeSpec("iacodwa-plus", 0, {"map": map_name}))
     assert ep["reason"] == "goal", ep["reason"]
     assert not ep["collision"] and ep["min_clearance"] > 0.0
 
@@ -318,23 +361,26 @@ def test_iacodwa_reaches_the_goal_on_every_shipped_map(map_name):
 @pytest.mark.parametrize("family", ["caves", "rectangles", "rooms", "maze"])
 @pytest.mark.parametrize("seed", [7, 8])
 def test_iacodwa_reaches_the_goal_on_generated_maps(family, seed):
-    ep = run_episode(EpisodeSpec("iacodwa", seed, {"map": family, "map_size": 16}))
+    ep = run_episode(EpisodeSpec("iacodwa-plus", seed, {"map": family, "map_size": 16}))
     assert ep["reason"] == "goal", ep["reason"]
     assert not ep["collision"]
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("map_name", ["aco_classic_20x20", "paper_50x50"])
-def test_iacodwa_turns_less_than_acodwa(map_name):
-    ia = [run_episode(EpisodeSpec("iacodwa", s, {"map": map_name})) for s in (0, 1)]
-    ac = [run_episode(EpisodeSpec("acodwa", s, {"map": map_name})) for s in (0, 1)]
+def test_iacodwa_plus_turns_less_than_the_aco_path(map_name):
+    ia = [run_episode(EpisodeSpec("iacodwa-plus", s, {"map": map_name})) for s in (0, 1)]
     assert all(e["reason"] == "goal" for e in ia)
-    assert np.mean([e["turns"] for e in ia]) < np.mean([e["turns"] for e in ac])
+    grid = load_map(map_name)
+    aco = [
+        make_planner("aco", seed=s).plan(grid, grid.meta.start, grid.meta.goal) for s in (0, 1)
+    ]
+    assert np.mean([e["turns"] for e in ia]) < np.mean([r.turns for r in aco])
 
 
 @pytest.mark.slow
 def test_iacodwa_length_close_to_the_exact_shortest_path_on_paper_50x50():
-    ep = run_episode(EpisodeSpec("iacodwa", 0, {"map": "paper_50x50"}))
+    ep = run_episode(EpisodeSpec("iacodwa-plus", 0, {"map": "paper_50x50"}))
     grid_start, grid_goal = ep["start"], ep["goal"]
     from iacodwa_gym.maps import load_map
 
@@ -343,7 +389,7 @@ def test_iacodwa_length_close_to_the_exact_shortest_path_on_paper_50x50():
     assert ep["path_length"] <= 1.08 * exact.length
 
 
-@pytest.mark.parametrize("name", ["astar-dwa", "iacodwa"])
+@pytest.mark.parametrize("name", ["astar-dwa", "iacodwa-plus"])
 def test_final_approach_hits_a_goal_at_the_papers_tolerance(name):
     # Table 3's task with the paper's robot (20 deg/s) and 0.05 m tolerance: without the
     # final-approach speed limit the robot swept past this goal near the map's corner.
@@ -367,7 +413,7 @@ def test_turns_on_the_spot_at_the_start_until_facing_the_sub_goal():
     g = np.array(goal)
 
     def fresh(**kwargs):
-        pol = make_policy("iacodwa", seed=0, **kwargs)
+        pol = make_policy("iacodwa-plus", seed=0, **kwargs)
         pol.reset(None, planner_info(grid, start, goal))
         return pol
 
@@ -381,7 +427,7 @@ def test_turns_on_the_spot_at_the_start_until_facing_the_sub_goal():
     assert not fresh()._turns_on_the_spot(np.array([*start, 0.1]), 0.0, g)  # aligned already
     assert not fresh(align_tolerance=None)._turns_on_the_spot(away, 0.0, g)
     walled = open_room(12, wall=(slice(4, 8), 4))  # the sub-goal behind a wall: no turning
-    pol = make_policy("iacodwa", seed=0)
+    pol = make_policy("iacodwa-plus", seed=0)
     pol.reset(None, planner_info(walled, start, goal))
     assert not pol._turns_on_the_spot(away, 0.0, g)
     with pytest.raises(ValueError, match="align_tolerance"):
@@ -394,7 +440,7 @@ def test_turns_on_the_spot_at_the_start_until_facing_the_sub_goal():
             obs, info = env.reset(seed=seed)
             if abs(info["pose"][2]) > np.radians(120):
                 break
-        pol = make_policy("iacodwa", seed=0, **kwargs)
+        pol = make_policy("iacodwa-plus", seed=0, **kwargs)
         pol.reset(obs, info)
         while abs(info["pose"][2]) > np.radians(20):
             obs, _, term, trunc, info = env.step(pol.predict(obs)[0])
@@ -410,7 +456,7 @@ def test_turns_on_the_spot_at_the_start_until_facing_the_sub_goal():
 def test_turning_on_the_spot_gives_up_when_the_heading_does_not_change():
     grid = open_room(12)
     start, goal = (2.5, 6.5), (9.5, 6.5)
-    policy = make_policy("iacodwa", seed=0, stuck_time=1.0)
+    policy = make_policy("iacodwa-plus", seed=0, stuck_time=1.0)
     policy.reset(None, planner_info(grid, start, goal, pose=(*start, np.pi)))
     frozen = {"pose": (*start, np.pi), "velocity": (0.0, 0.0)}  # the robot does not turn
     aligning = []

@@ -43,7 +43,9 @@ def _real_observations(n: int = 20) -> list[np.ndarray]:
 @pytest.mark.parametrize("algo", ["ppo", "sac"])
 def test_shipped_model_loads_and_acts(algo):
     path = default_model_path(algo)
-    assert path == MODELS / algo / "best_model.zip" == DEFAULT_MODEL_DIR / algo / "best_model.zip"
+    assert (
+        path == MODELS / algo / "best_policy.json" == DEFAULT_MODEL_DIR / algo / "best_policy.json"
+    )
     assert path.is_file(), f"shipped model missing: {path}"
     policy = make_policy(algo, seed=0)
     assert isinstance(policy, LearnedPolicy) and policy.path == path
@@ -64,7 +66,14 @@ def test_shipped_model_files_are_small_and_documented():
     for algo in ("ppo", "sac"):
         folder = MODELS / algo
         assert (folder / "best_model.zip").stat().st_size < 3_000_000  # PPO [256, 256]: 2.1 MB
-        for name in ("config.yml", "args.json", "learning_curve.csv", "learning_curve.png"):
+        assert (folder / "best_policy.pt").stat().st_size < 1_000_000  # weights only
+        for name in (
+            "config.yml",
+            "args.json",
+            "learning_curve.csv",
+            "learning_curve.png",
+            "best_policy.json",
+        ):
             assert (folder / name).is_file(), folder / name
 
 
@@ -95,8 +104,8 @@ def test_unknown_algo():
 
 def test_run_directory_resolves_to_best_model():
     policy = LearnedPolicy("ppo", model=MODELS / "ppo")
-    assert policy.path.name == "best_model.zip"
-    assert policy._model is None  # lazy: nothing loaded yet
+    assert policy.path.name == "best_policy.json"  # the safe format first
+    assert policy._model is None and policy._policy is None  # lazy: nothing loaded yet
 
 
 def test_no_torch_on_plain_imports():
@@ -174,3 +183,149 @@ def test_fixed_map_passes_through():
     env = RandomMapEnv(map="aco_classic_20x20")
     _, info = env.reset(seed=0)
     assert info["family"] is None and info["grid"].cells.shape == (20, 20)
+
+
+# ------------------------------------------------------------------ safe model files (#14)
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac"])
+def test_safe_format_acts_exactly_as_the_sb3_zip(algo):
+    safe = LearnedPolicy(algo)
+    old = LearnedPolicy(algo, model=MODELS / algo / "best_model.zip", trust=True)
+    obs = _real_observations(8)
+    for o in obs:
+        assert np.array_equal(safe.act(o), old.act(o))
+    a, _ = safe.predict(np.stack(obs))
+    b, _ = old.predict(np.stack(obs))
+    np.testing.assert_allclose(a, b, atol=1e-6, rtol=0)
+    assert safe.observation_space == old.observation_space
+
+
+def test_safe_description_names_what_rebuilds_the_policy():
+    import json
+
+    doc = json.loads((MODELS / "ppo" / "best_policy.json").read_text())
+    assert doc["format"] == "iacodwa-policy" and doc["algo"] == "ppo"
+    assert doc["policy_class"] == "ActorCriticPolicy"
+    assert doc["observation_space"]["shape"] == [69] and doc["action_space"]["shape"] == [2]
+    assert doc["policy_kwargs"]["net_arch"] == {"pi": [256, 256], "vf": [256, 256]}
+    assert doc["policy_kwargs"]["activation_fn"] == "Tanh" and doc["normalisation"] is None
+    prov = doc["provenance"]
+    assert prov["converted_from"] == "best_model.zip" and prov["model"]["num_timesteps"] > 0
+    assert prov["args.json"]["command"].startswith("python scripts/train.py")
+
+
+def test_weights_are_read_with_weights_only(monkeypatch):
+    import torch
+
+    seen = {}
+    real = torch.load
+
+    def spy(*args, **kwargs):
+        seen.update(kwargs)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(torch, "load", spy)
+    LearnedPolicy("sac").act(_real_observations(1)[0])
+    assert seen.get("weights_only") is True
+
+
+def _booby_trapped_zip(path: Path, marker: Path) -> Path:
+    """An SB3-looking zip whose data would, when unpickled, create ``marker``."""
+    import base64
+    import json
+    import pickle
+    import zipfile
+
+    class Trap:
+        def __reduce__(self):
+            return (open, (str(marker), "w"))
+
+    payload = base64.b64encode(pickle.dumps(Trap())).decode()
+    data = {
+        "policy_class": {
+            ":type:": "<class 'abc.ABCMeta'>",
+            ":serialized:": payload,
+            "__module__": "stable_baselines3.common.policies",
+        },
+        "observation_space": {":type:": "x", ":serialized:": payload},
+    }
+    with zipfile.ZipFile(path, "w") as z:
+        z.writestr("data", json.dumps(data))
+        z.writestr("policy.pth", b"")
+    return path
+
+
+def test_booby_trapped_zip_is_refused_and_runs_nothing(tmp_path):
+    from planners.learned import ModelError
+
+    marker = tmp_path / "pwned"
+    bad = _booby_trapped_zip(tmp_path / "evil.zip", marker)
+    with pytest.raises(ModelError, match="pickle.*--trust-model.*--convert"):
+        LearnedPolicy("ppo", model=bad)
+    assert not marker.exists()
+
+
+def test_a_run_directory_with_only_a_zip_is_refused_without_trust(tmp_path):
+    import shutil
+
+    from planners.learned import ModelError
+
+    shutil.copy(MODELS / "sac" / "best_model.zip", tmp_path / "best_model.zip")
+    with pytest.raises(ModelError, match="refused"):
+        LearnedPolicy("sac", model=tmp_path)
+    assert LearnedPolicy("sac", model=tmp_path, trust=True).path.name == "best_model.zip"
+
+
+@pytest.mark.parametrize("what", ["empty zip", "not a zip", "sac as ppo", "sac json as ppo"])
+def test_bad_model_files_are_model_errors(tmp_path, what):
+    import zipfile
+
+    from planners.learned import ModelError
+
+    if what == "empty zip":
+        path = tmp_path / "e.zip"
+        zipfile.ZipFile(path, "w").close()
+        message = "not a stable-baselines3 model"
+    elif what == "not a zip":
+        path = tmp_path / "t.zip"
+        path.write_text("hello")
+        message = "not a stable-baselines3 model file"
+    elif what == "sac as ppo":
+        path = MODELS / "sac" / "best_model.zip"
+        message = "holds a sac model, not a ppo model"
+    else:
+        path = MODELS / "sac" / "best_policy.json"
+        message = "holds a 'sac' model, not a ppo model"
+    for trust in (False, True):
+        with pytest.raises(ModelError, match=message):
+            LearnedPolicy("ppo", model=path, trust=trust)
+
+
+def test_tampered_weights_are_refused(tmp_path):
+    import shutil
+
+    from planners.learned import ModelError
+
+    for name in ("best_policy.json", "best_policy.pt"):
+        shutil.copy(MODELS / "ppo" / name, tmp_path / name)
+    with (tmp_path / "best_policy.pt").open("ab") as f:
+        f.write(b"x")
+    policy = LearnedPolicy("ppo", model=tmp_path)
+    with pytest.raises(ModelError, match="SHA-256"):
+        policy.act(_real_observations(1)[0])
+
+
+def test_convert_model_needs_trust_and_round_trips(tmp_path):
+    import shutil
+
+    from iacodwa_bench.training import convert_model
+    from planners.learned import ModelError
+
+    shutil.copy(MODELS / "ppo" / "best_model.zip", tmp_path / "m.zip")
+    with pytest.raises(ModelError, match="refused"):
+        convert_model(tmp_path / "m.zip", "ppo")
+    out = convert_model(tmp_path / "m.zip", "ppo", trust=True)
+    assert out == tmp_path / "m.json" and (tmp_path / "m.pt").is_file()
+    o = _real_observations(1)[0]
+    assert np.array_equal(LearnedPolicy("ppo", model=out).act(o), LearnedPolicy("ppo").act(o))

@@ -63,3 +63,10 @@ def test_ros_occupancy_trinary_negate_and_unknown():
     assert ros_occupancy(shade, negate=True).tolist() == [[False, True, True]]
     with pytest.raises(MapError, match="mode must be one of trinary, scale, raw"):
         ros_occupancy(shade, mode="binary")
+
+
+# ============================================================= bounded input (issue #14)
+def test_movingai_header_number_of_thousands_of_digits_is_a_map_error():
+    data = b"type octile\nheight " + b"9" * 5000 + b"\nwidth 2\nmap\n..\n"
+    with pytest.raises(MapError, match=r"f\.map: header height must be a positive integer"):
+        parse_movingai(data, "f.map")

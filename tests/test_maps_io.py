@@ -545,3 +545,165 @@ def test_aco_benchmark_maps_load() -> None:
             g = load_map(BENCH / "aco" / row["file"])
             assert g.shape == (int(row["rows"]), int(row["cols"]))
             assert g.cells.sum() == int(row["n_obstacle_cells"])
+
+
+# ============================================================= bounded, hostile input (#14)
+def _png_bytes(width: int, height: int, idat: bytes) -> bytes:
+    import struct
+    import zlib
+
+    def chunk(kind: bytes, body: bytes) -> bytes:
+        return (
+            struct.pack(">I", len(body)) + kind + body + struct.pack(">I", zlib.crc32(kind + body))
+        )
+
+    ihdr = struct.pack(">IIBBBBB", width, height, 8, 0, 0, 0, 0)  # 8-bit greyscale
+    return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + chunk(b"IDAT", idat) + chunk(b"IEND", b"")
+
+
+def test_huge_png_is_refused_from_its_header_before_decoding(scratch: Path) -> None:
+    import time
+    import zlib
+
+    n = 13_000
+    # one row of pixels compressed, repeated: ~13000 rows of zeros compress to ~170 KB
+    idat = zlib.compress(b"\x00" * (n + 1) * n, 9)
+    data = _png_bytes(n, n, idat)
+    assert len(data) < 400_000
+    path = write(scratch / "big" / "huge.png", data)
+    t0 = time.perf_counter()
+    with pytest.raises(MapError, match=r"huge\.png: 13000x13000 cells is more than the limit"):
+        load_map(path)
+    assert time.perf_counter() - t0 < 1.0  # refused from the header, nothing decoded
+    assert n * n > formats.MAX_CELLS
+
+
+def test_ros_yaml_resolution_written_as_5e_2_is_0_05(scratch: Path) -> None:
+    write(scratch / "r5" / "m.pgm", formats.format_pgm(np.full((2, 3), 254, np.uint8)))
+    text = ros_yaml("m.pgm").replace("resolution: 0.05", "resolution: 5e-2")
+    assert yaml.safe_load(text)["resolution"] == "5e-2"  # YAML 1.1 reads a string
+    g = load_map(write(scratch / "r5" / "m.yaml", text))
+    assert g.resolution == 0.05
+    bad = ros_yaml("m.pgm").replace("resolution: 0.05", "resolution: fine")
+    with pytest.raises(MapError, match=r"m\.yaml: resolution must be a number"):
+        load_map(write(scratch / "r5" / "m.yaml", bad))
+
+
+@pytest.mark.parametrize("value", ["nan", "inf", "-inf", "-1", "x"])
+def test_scen_with_nan_or_inf_optimal_length_names_file_and_line(scratch: Path, value: str) -> None:
+    good = "0\tm.map\t4\t4\t0\t0\t1\t1\t1.41421356"
+    path = write(scratch / "scen" / "s.scen", f"version 1\n{good}\n{good[:-10]}{value}\n")
+    with pytest.raises(MapError, match=r"s\.scen:3: the optimal length must be a finite number"):
+        map_io.read_scen(path)
+
+
+def test_scen_with_huge_or_binary_numbers_is_a_map_error(scratch: Path) -> None:
+    path = write(
+        scratch / "scen" / "h.scen", "version 1\n0\tm.map\t4\t4\t" + "9" * 5000 + "\t0\t1\t1\t1\n"
+    )
+    with pytest.raises(MapError, match=r"h\.scen:2: .*integers"):
+        map_io.read_scen(path)
+    with pytest.raises(MapError, match=r"b\.scen: not a text file"):
+        map_io.read_scen(write(scratch / "scen" / "b.scen", b"\xff\xfe\x00"))
+
+
+_SCEN_TOKEN = st.one_of(
+    st.integers(-5, 10**12).map(str),
+    st.floats(allow_nan=True, allow_infinity=True).map(repr),
+    st.text(max_size=12),
+    st.sampled_from(["nan", "inf", "m.map", "version 1", "9" * 5000]),
+)
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    lines=st.lists(st.lists(_SCEN_TOKEN, min_size=0, max_size=10), max_size=8),
+    sep=st.sampled_from(["\t", " "]),
+    raw=st.binary(max_size=2000),
+)
+def test_fuzz_scen_gives_map_error_naming_the_file_or_scenarios(
+    scratch: Path, lines: list[list[str]], sep: str, raw: bytes
+) -> None:
+    text = "\n".join(sep.join(t) for t in lines)
+    for data in (text.encode("utf-8", "surrogatepass"), raw):
+        path = write(scratch / "fz" / "f.scen", data)
+        try:
+            out = map_io.read_scen(path)
+        except MapError as err:
+            assert str(path) in str(err)
+            continue
+        assert all(math.isfinite(s.optimal_length) for s in out)
+
+
+_YAML_VALUE = st.recursive(
+    st.one_of(
+        st.none(),
+        st.booleans(),
+        st.integers(-(10**30), 10**30),
+        st.floats(),
+        st.text(max_size=20),
+        st.sampled_from(["5e-2", "1e999", "nan", "m.pgm", "-0.5"]),
+    ),
+    lambda inner: (
+        st.lists(inner, max_size=4) | st.dictionaries(st.text(max_size=8), inner, max_size=3)
+    ),
+    max_leaves=12,
+)
+_ROS_FUZZ_KEYS = (
+    "image",
+    "resolution",
+    "origin",
+    "negate",
+    "occupied_thresh",
+    "free_thresh",
+    "mode",
+)
+_META_FUZZ_KEYS = ("name", "source", "licence", "start", "goal", "tasks", "resolution", "origin")
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    doc=st.dictionaries(st.sampled_from(_ROS_FUZZ_KEYS + ("junk",)), _YAML_VALUE, max_size=8),
+    base=st.booleans(),
+)
+def test_fuzz_ros_yaml_documents(scratch: Path, doc: dict, base: bool) -> None:
+    write(scratch / "fy" / "m.pgm", formats.format_pgm(np.full((2, 3), 254, np.uint8)))
+    full = (yaml.safe_load(ros_yaml("m.pgm")) if base else {}) | doc
+    path = write(scratch / "fy" / "f.yaml", yaml.safe_dump(full))
+    try:
+        g = load_map(path)
+    except MapError as err:
+        assert str(path) in str(err)
+        return
+    assert isinstance(g, OccupancyGrid) and math.isfinite(g.resolution) and g.resolution > 0
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(doc=st.dictionaries(st.sampled_from(_META_FUZZ_KEYS + ("junk",)), _YAML_VALUE, max_size=8))
+def test_fuzz_sidecar_documents(scratch: Path, doc: dict) -> None:
+    write(scratch / "fs" / "m.txt", "000\n000\n")
+    write(scratch / "fs" / "m.meta.yaml", yaml.safe_dump(doc))
+    try:
+        g = load_map(scratch / "fs" / "m.txt")
+    except MapError as err:
+        assert "m.meta.yaml" in str(err)
+        return
+    assert g.shape == (2, 3)
+
+
+@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(data=st.binary(min_size=300, max_size=4000), fmt=st.sampled_from(FORMATS + (".meta.yaml",)))
+def test_fuzz_every_loader_with_kilobytes(scratch: Path, data: bytes, fmt: str) -> None:
+    if fmt == ".meta.yaml":
+        write(scratch / "fk" / "s.txt", "00\n00\n")
+        write(scratch / "fk" / "s.meta.yaml", data)
+        path, name = scratch / "fk" / "s.txt", "s.meta.yaml"
+    else:
+        path = write(scratch / "fk" / f"k{fmt}", data)
+        name = str(path)
+    try:
+        g = load_map(path)
+    except MapError as err:
+        assert name in str(err)
+        return
+    assert isinstance(g, OccupancyGrid)

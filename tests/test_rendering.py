@@ -143,3 +143,122 @@ def test_env_frame_is_the_renderer_drawing_the_env_frame_state(open_map):
     np.testing.assert_array_equal(env.render(), Renderer(state.grid).draw(state))
     env.set_overlay()
     assert env.frame_state().overlay_path is None and env.frame_state().overlay_nodes is None
+
+
+# ----------------------------------------------------------------------------- size, robot, caption
+ROBOT_RGB = (200, 40, 40)
+PATH_RGB = (60, 110, 220)
+
+
+def _count(frame: np.ndarray, rgb) -> int:
+    return int(np.all(frame == np.array(rgb, np.uint8), axis=-1).sum())
+
+
+def test_render_size_gives_frames_of_exactly_that_size():
+    env = gym.make(
+        "IndoorAGV-v0", map="paper_50x50", render_mode="rgb_array", render_size=(320, 200)
+    )
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame.shape == (200, 320, 3) and frame.dtype == np.uint8
+    env.close()
+
+
+@pytest.mark.parametrize("size", [(8, 100), (100,), "big", (100.5, 100), (True, 100), (5000, 100)])
+def test_bad_render_size_is_a_config_error(size):
+    from iacodwa_gym.validation import ConfigError
+
+    with pytest.raises(ConfigError, match="render_size"):
+        gym.make("IndoorAGV-v0", render_size=size)
+
+
+def test_robot_is_drawn_at_least_six_pixels_in_radius():
+    grid = OccupancyGrid(np.zeros((600, 600), dtype=bool), resolution=1.0)
+    r = Renderer(grid)  # 1 px per cell: the 0.177 m robot would be a fraction of a pixel
+    frame = r.draw(_frame(grid, pose=(300.0, 300.0, 0.0), ranges=np.full(16, 0.0)))
+    assert _count(frame, ROBOT_RGB) >= np.pi * 5.0**2
+
+
+def test_caption_is_drawn_and_cleared_at_reset():
+    env = gym.make("IndoorAGV-v0", map="aco_classic_20x20", render_mode="rgb_array")
+    env.reset(seed=0)
+    plain = env.render()
+    env.get_wrapper_attr("set_caption")("iacodwa  step 3  t 0.3 s  return 1.2")
+    captioned = env.render()
+    changed = np.any(plain != captioned, axis=-1)
+    rows, cols = np.nonzero(changed)
+    assert changed.any() and rows.max() < 30 and cols.min() < 10  # top left only
+    env.reset(seed=0)
+    assert np.array_equal(env.render(), plain)
+    with pytest.raises(TypeError):
+        env.get_wrapper_attr("set_caption")(3)
+    env.close()
+
+
+def test_frames_recorded_through_policy_feed_show_the_global_path():
+    from planners.policies import make_policy
+    from planners.policy import PolicyFeed
+
+    class Keep(gym.Wrapper):  # stands for RecordVideo: renders after reset and every step
+        frames: list = []
+
+        def reset(self, **kw):
+            out = self.env.reset(**kw)
+            self.frames.append(self.env.render())
+            return out
+
+        def step(self, action):
+            out = self.env.step(action)
+            self.frames.append(self.env.render())
+            return out
+
+    policy = make_policy("astar-dwa", seed=0)
+    inner = gym.make("IndoorAGV-v0", map="aco_classic_20x20", render_mode="rgb_array")
+    env = Keep(PolicyFeed(inner, policy))
+    obs, _ = env.reset(seed=0)
+    action, _ = policy.predict(obs)
+    env.step(action)
+    assert len(env.frames) == 2
+    assert all(_count(f, PATH_RGB) > 50 for f in env.frames)
+    bare = gym.make("IndoorAGV-v0", map="aco_classic_20x20", render_mode="rgb_array")
+    bare.reset(seed=0)
+    assert _count(bare.render(), PATH_RGB) < _count(env.frames[0], PATH_RGB)
+    env.close()
+    bare.close()
+
+
+def test_record_video_writes_an_mp4_with_the_video_extra(tmp_path):
+    pytest.importorskip("moviepy")
+    pytest.importorskip("imageio_ffmpeg")
+    from gymnasium.wrappers import RecordVideo
+
+    from planners.policies import make_policy
+    from planners.policy import PolicyFeed
+
+    policy = make_policy("astar-dwa", seed=0)
+    env = gym.make(
+        "IndoorAGV-v0",
+        map="aco_classic_20x20",
+        render_mode="rgb_array",
+        render_size=(320, 320),
+        max_steps=15,
+    )
+    env = RecordVideo(PolicyFeed(env, policy), str(tmp_path / "videos"), disable_logger=True)
+    obs, _ = env.reset(seed=0)
+    done = False
+    while not done:
+        action, _ = policy.predict(obs)
+        obs, _, term, trunc, _ = env.step(action)
+        done = term or trunc
+    env.close()
+    (video,) = (tmp_path / "videos").glob("*.mp4")
+    assert video.stat().st_size > 1000
+
+
+def test_evaluate_video_mp4_with_the_video_extra(tmp_path):
+    pytest.importorskip("imageio_ffmpeg")
+    from iacodwa_bench.figures import record_video
+
+    out = tmp_path / "ep.mp4"
+    n = record_video("dwa", {"map": "aco_classic_20x20", "max_steps": 10}, 0, out)
+    assert n == 11 and out.stat().st_size > 1000

@@ -147,7 +147,8 @@ def test_quick_fusion_tables_are_sane(quick: Path) -> None:
 
 def test_quick_claims_quote_the_article(quick: Path) -> None:
     rows = _rows(quick / "tables" / "claims.csv")
-    assert len(rows) == 6
+    assert len(rows) == 12  # 2 tables x 3 claims x (iacodwa, iacodwa-plus)
+    assert {r["policy"] for r in rows} == {"iacodwa", "iacodwa-plus"}
     paper = {(r["table"], r["claim"]): _num(r["paper_pct"]) for r in rows}
     assert paper[("table3", "length_vs_aco_pct")] == 9.9
     assert paper[("table4", "length_vs_aco_pct")] == 14.1
@@ -160,12 +161,18 @@ def test_quick_claims_quote_the_article(quick: Path) -> None:
         assert pct == pytest.approx(c["length_vs_aco_pct"], abs=0.05)
         pct = 100 * (c["aco_turns"] - c["iacodwa_turns"]) / c["aco_turns"]
         assert pct == pytest.approx(c["turns_vs_aco_pct"], abs=0.05)
-    # Ours is recomputed from Table 3's rows.
+    # Ours is recomputed from Table 3's rows, for the article's method and for ours.
     t3 = {r["algorithm"]: r for r in _rows(quick / "tables" / "table3.csv")}
-    mine = next(r for r in rows if r["table"] == "table3" and r["claim"] == "length_vs_aco_pct")
-    aco, ours = _num(t3["ACO"]["path_length_best"]), _num(t3["IACO-DWA"]["path_length_best"])
-    if math.isfinite(ours):
-        assert _num(mine["ours_best_pct"]) == pytest.approx(100 * (aco - ours) / aco)
+    for policy, label in (("iacodwa", "IACO-DWA"), ("iacodwa-plus", "IACO-DWA-plus (ours)")):
+        mine = next(
+            r
+            for r in rows
+            if r["table"] == "table3" and r["claim"] == "length_vs_aco_pct"
+            and r["policy"] == policy
+        )
+        aco, ours = _num(t3["ACO"]["path_length_best"]), _num(t3[label]["path_length_best"])
+        if math.isfinite(ours):
+            assert _num(mine["ours_best_pct"]) == pytest.approx(100 * (aco - ours) / aco)
 
 
 @pytest.mark.skipif(not SHARED.is_dir(), reason="shared/ benchmarks not beside the repo")

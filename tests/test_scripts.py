@@ -45,3 +45,57 @@ def test_help_in_process(name, capsys):
         module.main(["--help"])
     assert err.value.code == 0
     assert "usage:" in capsys.readouterr().out
+
+
+def _parser_of(name, monkeypatch):
+    """The argparse parser ``main`` builds (caught at ``parse_args(["--help"])``)."""
+    import argparse
+
+    seen = []
+    original = argparse.ArgumentParser.parse_args
+
+    def spy(self, args=None, namespace=None):
+        seen.append(self)
+        return original(self, args, namespace)
+
+    monkeypatch.setattr(argparse.ArgumentParser, "parse_args", spy)
+    module = importlib.import_module(f"iacodwa_bench.commands.{name}")
+    with pytest.raises(SystemExit):
+        module.main(["--help"])
+    assert seen, name
+    return seen[0]
+
+
+@pytest.mark.parametrize("name", SCRIPTS)
+def test_help_has_text_for_every_option_and_one_default_each(name, monkeypatch, capsys):
+    import argparse
+
+    parser = _parser_of(name, monkeypatch)
+    capsys.readouterr()
+    formatter = parser._get_formatter()
+    for action in parser._actions:
+        if isinstance(action, argparse._HelpAction) or not action.option_strings:
+            continue
+        option = "/".join(action.option_strings)
+        assert action.help and action.help.strip(), f"{name} {option}: no help text"
+        text = formatter._expand_help(action)
+        assert text.lower().count("default") <= 1, f"{name} {option}: {text!r}"
+        assert "(default: None)" not in text and "(default: False)" not in text, (name, text)
+
+
+LONG_COMMANDS = (
+    "evaluate",
+    "bench_fusion",
+    "benchmark",
+    "bench_planners",
+    "reproduce_paper",
+    "sweep_fusion",
+    "train",
+    "plan",
+)
+
+
+@pytest.mark.parametrize("name", LONG_COMMANDS)
+def test_long_commands_take_no_progress(name, monkeypatch, capsys):
+    parser = _parser_of(name, monkeypatch)
+    assert "--no-progress" in parser._option_string_actions, name

@@ -162,7 +162,9 @@ def test_short_training_run_saves_loads_and_evaluates(tmp_path):
     ]  # fmt: skip
     assert train_cli.main(argv) == 0
     for name in ("best_model.zip", "last_model.zip", "config.yml", "args.json",
-                 "evaluations.npz", "learning_curve.csv", "learning_curve.png"):  # fmt: skip
+                 "evaluations.npz", "learning_curve.csv", "learning_curve.png",
+                 "best_policy.json", "best_policy.pt", "last_policy.json",
+                 "last_policy.pt"):  # fmt: skip
         assert (out / name).is_file(), name
     assert any((out / "tb").rglob("events.out.tfevents*"))
     saved = json.loads((out / "args.json").read_text())
@@ -171,12 +173,12 @@ def test_short_training_run_saves_loads_and_evaluates(tmp_path):
     evals = np.load(out / "evaluations.npz")
     assert evals["timesteps"].tolist() == [512, 1024]
 
-    policy = LearnedPolicy("ppo", model=out)  # a run directory: its best_model.zip
-    assert policy.path == out / "best_model.zip"
+    policy = LearnedPolicy("ppo", model=out)  # a run directory: its safe best_policy.json
+    assert policy.path == out / "best_policy.json"
     eps = evaluate(
         [
             EpisodeSpec(
-                "ppo", 3, {"map": "caves", "map_size": 20}, {"model": str(out / "last_model.zip")}
+                "ppo", 3, {"map": "caves", "map_size": 20}, {"model": str(out / "last_policy.json")}
             )
         ]
     )
@@ -185,7 +187,9 @@ def test_short_training_run_saves_loads_and_evaluates(tmp_path):
     # resuming carries the step count on
     argv2 = argv[:]
     argv2[argv2.index("--timesteps") + 1] = "512"
-    assert train_cli.main(argv2 + ["--resume", str(out / "last_model.zip")]) == 0
+    resume = ["--resume", str(out / "last_model.zip")]
+    assert train_cli.main(argv2 + resume) == 2  # an SB3 zip (pickles) needs --trust-model
+    assert train_cli.main(argv2 + resume + ["--trust-model"]) == 0
     from stable_baselines3 import PPO
 
     assert PPO.load(out / "last_model.zip").num_timesteps >= 1536
@@ -216,3 +220,80 @@ def test_same_seed_same_run(tmp_path):
     assert all(torch.equal(a[k], b[k]) for k in a)
     ea, eb = (np.load(r.parent / "evaluations.npz") for r in runs)
     assert np.array_equal(ea["results"], eb["results"])
+
+
+def test_rollout_warning_only_below_one_ppo_rollout(tmp_path):
+    from iacodwa_bench.training import rollout_warning, with_overrides
+
+    cfg = load_config("ppo", _write_config(tmp_path, "ppo", n_steps=64))
+    short = with_overrides(cfg, n_timesteps=100, n_envs=2)
+    text = rollout_warning(short)
+    assert text is not None and "n_steps 64 x n_envs 2 = 128" in text and "100" in text
+    assert rollout_warning(with_overrides(cfg, n_timesteps=128, n_envs=2)) is None
+    assert rollout_warning(load_config("sac")) is None
+
+
+def test_short_run_reports_steps_trained_and_that_no_evaluation_ran(tmp_path, capsys):
+    _env_or_skip()
+    cfg = _write_config(tmp_path, "ppo", n_steps=32, batch_size=32, n_epochs=1)
+    out = tmp_path / "run"
+    argv = [
+        "--algo", "ppo", "--config", str(cfg), "--timesteps", "10", "--n-envs", "1",
+        "--vec-env", "dummy", "--eval-freq", "10000", "--out", str(out), "--no-progress",
+        "--env-kwargs", "map=caves", "map_size=20", "max_steps=20",
+    ]  # fmt: skip
+    assert train_cli.main(argv) == 0
+    captured = capsys.readouterr()
+    assert "below one PPO rollout (n_steps 32 x n_envs 1 = 32 steps)" in captured.err
+    assert "trained ppo for 32 steps (10 asked for" in captured.out
+    assert "no evaluation ran" in captured.out and "best model = last model" in captured.out
+    assert (out / "best_model.zip").is_file()
+
+
+# ------------------------------------------------------------------ safe and bounded (#14)
+def test_negative_seed_is_a_clean_error(capsys):
+    with pytest.raises(SystemExit) as exc:
+        train_cli.main(["--algo", "ppo", "--seed", "-1"])
+    assert exc.value.code == 2
+    assert "expected an integer >= 0" in capsys.readouterr().err
+
+
+def test_unwritable_out_is_a_one_line_error(tmp_path, capsys):
+    afile = tmp_path / "file"
+    afile.write_text("x")
+    assert train_cli.main(["--algo", "ppo", "--out", str(afile / "run")]) == 2
+    err = capsys.readouterr().err
+    assert "--out" in err and len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+def test_resume_from_an_untrusted_zip_is_refused_before_loading(tmp_path, capsys):
+    from test_learned import _booby_trapped_zip
+
+    marker = tmp_path / "pwned"
+    bad = _booby_trapped_zip(tmp_path / "evil.zip", marker)
+    (tmp_path / "evil_replay_buffer.pkl").write_bytes(b"not a pickle")
+    rc = train_cli.main(["--algo", "ppo", "--resume", str(bad), "--out", str(tmp_path / "r")])
+    assert rc == 2
+    err = capsys.readouterr().err
+    assert "--trust-model" in err and "pickle" in err and not marker.exists()
+
+
+def test_convert_command_writes_the_safe_format(tmp_path, capsys):
+    import shutil
+
+    models = Path(__file__).resolve().parents[1] / "planners" / "models"
+    shutil.copy(models / "sac" / "best_model.zip", tmp_path / "best_model.zip")
+    argv = ["--algo", "sac", "--convert", str(tmp_path / "best_model.zip")]
+    assert train_cli.main(argv) == 2  # needs --trust-model
+    assert "refused" in capsys.readouterr().err
+    assert train_cli.main([*argv, "--trust-model"]) == 0
+    assert (tmp_path / "best_policy.json").is_file() and (tmp_path / "best_policy.pt").is_file()
+    assert train_cli.main(["--algo", "ppo", "--convert", str(tmp_path / "best_model.zip"),
+                           "--trust-model"]) == 2  # fmt: skip
+    assert "holds a sac model" in capsys.readouterr().err
+
+
+def test_help_documents_the_exit_codes(capsys):
+    with pytest.raises(SystemExit):
+        train_cli.main(["--help"])
+    assert "exit status:" in capsys.readouterr().out

@@ -26,20 +26,32 @@ import sys
 from pathlib import Path
 
 from iacodwa_bench.bench_fusion import POLICIES, SHIPPED, markdown, quality, run
+from iacodwa_bench.cli_help import HelpFormatter
+from iacodwa_bench.progress import add_progress_option
 from iacodwa_gym.maps.generators import GENERATOR_FAMILIES
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(
+        description=__doc__.splitlines()[0],
+        formatter_class=HelpFormatter,
+    )
     p.add_argument("--quick", action="store_true", help="fewer repetitions")
     p.add_argument("--tables", action="store_true", help="the full quality tables")
     p.add_argument("--seeds", type=int, default=3, help="episodes per shipped map")
     p.add_argument("--generated", type=int, default=10, help="maps per generator family")
-    p.add_argument("--policy", action="append", help="policies (default: all five)")
-    p.add_argument("--map", action="append", help="shipped maps / families (default: all)")
-    p.add_argument("--robot", default="qbot2e")
+    p.add_argument("--policy", action="append", help="policies (repeatable; none given: all five)")
+    p.add_argument(
+        "--map", action="append", help="shipped maps / families (repeatable; none given: all)"
+    )
+    p.add_argument("--robot", default="qbot2e", help="robot preset (qbot2e, paper)")
     p.add_argument("--json", type=Path, help="also write the JSON here")
-    p.add_argument("--progress", action="store_true", help="one line per episode on stderr")
+    add_progress_option(p, "episodes")
+    p.add_argument(
+        "--progress",
+        action="store_true",
+        help="accepted for old command lines: progress is on by default (see --no-progress)",
+    )
     args = p.parse_args(argv)
     if args.tables:
         chosen = args.map or list(SHIPPED) + list(GENERATOR_FAMILIES)
@@ -52,13 +64,13 @@ def main(argv: list[str] | None = None) -> int:
             fams,
             args.generated,
             args.robot,
-            args.progress,
+            not args.no_progress,
         )
         result["markdown"] = markdown(result)
         print(result["markdown"], file=sys.stderr)
         text = json.dumps({k: v for k, v in result.items() if k != "episodes"}, indent=2)
     else:
-        result = run(quick=args.quick)
+        result = run(quick=args.quick, progress=not args.no_progress)
         text = json.dumps(result, indent=2)
     print(text)
     if args.json:

@@ -19,6 +19,7 @@ import json
 from pathlib import Path
 
 from iacodwa_bench.bench_planners import MOVINGAI_LINES, bench_movingai, run
+from iacodwa_bench.progress import add_progress_option
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -38,13 +39,14 @@ def main(argv: list[str] | None = None) -> int:
         "--workers", type=int, default=1, help="processes for the Moving AI check (default 1)"
     )
     parser.add_argument("--out", type=Path, help="also write the JSON here")
+    add_progress_option(parser, "maps and scenario files")
     args = parser.parse_args(argv)
     if args.movingai_lines < 0 or args.workers < 1:
         parser.error("--movingai-lines must be >= 0 and --workers >= 1")
     if args.movingai_only:
-        result = bench_movingai(args.movingai_lines, args.workers)
+        result = bench_movingai(args.movingai_lines, args.workers, not args.no_progress)
     else:
-        result = run(args.quick, args.movingai_lines, args.workers)
+        result = run(args.quick, args.movingai_lines, args.workers, not args.no_progress)
     text = json.dumps(result, indent=1)
     print(text)
     if args.out:

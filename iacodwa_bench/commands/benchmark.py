@@ -9,6 +9,7 @@ import argparse
 import json
 from pathlib import Path
 
+from iacodwa_bench.progress import add_progress_option
 from iacodwa_bench.speed import SUITES, benchmark_report
 
 
@@ -17,8 +18,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--suite", action="append", choices=SUITES, help="run only these suites")
     parser.add_argument("--quick", action="store_true", help="fewer repetitions (smoke test)")
     parser.add_argument("--out", type=Path, help="also write the JSON to this file")
+    add_progress_option(parser, "suites")
     args = parser.parse_args(argv)
-    report = benchmark_report(args.suite, quick=args.quick)
+    report = benchmark_report(args.suite, quick=args.quick, progress=not args.no_progress)
     text = json.dumps(report, indent=2)
     print(text)
     if args.out:

@@ -6,20 +6,31 @@ Examples::
     python scripts/plan.py --planner aco --map maps/foo.txt --start 0.5,19.5 --goal 19.5,0.5
     python scripts/plan.py --planner astar --scen shared/benchmarks/movingai/mapf/\
 room-32-32-4-random-1.scen --limit 50
+    python scripts/plan.py --planner theta --scen FILE.scen --line 7 --plot line7.png
+
+With ``--scen`` the ratio is the found length over the file's optimum, which is 8-connected:
+an any-angle planner (theta, visibility, ...) may be shorter, which is expected, not a failure.
 """
 
 from __future__ import annotations
 
 import argparse
 import ast
-import json
 import sys
 from pathlib import Path
 from typing import Any
 
-from iacodwa_bench.cli import nonneg_int, point, positive_int
+from iacodwa_bench.cli import exit_codes, join_points, nonneg_int, point, positive_int
 from iacodwa_bench.figures import plot_report
-from iacodwa_bench.trials import format_table, run_scenarios, run_trials
+from iacodwa_bench.outputs import (
+    OutputError,
+    atomic_path,
+    atomic_write_text,
+    check_output,
+    strict_json,
+)
+from iacodwa_bench.progress import add_progress_option
+from iacodwa_bench.trials import format_table, run_scenarios, run_trials, warm_up
 from iacodwa_gym.maps import load_map
 from iacodwa_gym.maps.io import read_scen
 from planners.registry import planner_names
@@ -38,7 +49,12 @@ def _param(text: str) -> tuple[str, Any]:
 
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
-        prog="plan.py", description=__doc__.splitlines()[0], allow_abbrev=False
+        prog="plan.py",
+        description=__doc__.splitlines()[0],
+        allow_abbrev=False,
+        epilog=exit_codes("no path found (a run or a scenario line)")
+        + "\n\nTimes exclude numba's JIT compilation: the planner first plans once on a tiny"
+        "\nmap (its time is reported apart, as compile_time_s).",
     )
     p.add_argument(
         "--planner",
@@ -83,6 +99,14 @@ def build_parser() -> argparse.ArgumentParser:
         help="run a Moving AI scenario file instead of one query",
     )
     p.add_argument("--limit", type=positive_int, metavar="K", help="first K scenario lines only")
+    p.add_argument(
+        "--line",
+        type=positive_int,
+        metavar="K",
+        help="with --scen: plan only line K of the file (1 = the first scenario line), as one"
+        " query (--runs, --plot apply), its start and goal converted from Moving AI cells",
+    )
+    add_progress_option(p, "runs or scenario lines")
     return p
 
 
@@ -93,11 +117,18 @@ def _load(spec: str) -> Any:
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit status."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(join_points(sys.argv[1:] if argv is None else argv))
     params = dict(args.param)
     if "corner_cutting" in params and args.corner_cutting:
         parser.error("give corner cutting either as --corner-cutting or --param, not both")
     params.setdefault("corner_cutting", args.corner_cutting)
+    try:
+        for option, path in (("--json", args.json), ("--plot", args.plot)):
+            if path is not None:
+                check_output(path, option, force=True)
+    except OutputError as err:
+        print(f"plan.py: error: {err}", file=sys.stderr)
+        return 2
     try:
         if args.scen is not None:
             return _main_scen(args, params)
@@ -105,40 +136,69 @@ def main(argv: list[str] | None = None) -> int:
             parser.error("--map is required (unless --scen is given)")
         if args.limit is not None:
             parser.error("--limit only applies with --scen")
+        if args.line is not None:
+            parser.error("--line only applies with --scen")
         grid = _load(args.map)
         start = args.start if args.start is not None else grid.meta.start
         goal = args.goal if args.goal is not None else grid.meta.goal
         if start is None or goal is None:
             parser.error(f"map {args.map!r} has no default start/goal: give --start and --goal")
-        report = run_trials(args.planner, grid, start, goal, args.runs, args.seed, **params)
+        compile_s = warm_up(args.planner, **params)
+        report = run_trials(
+            args.planner,
+            grid,
+            start,
+            goal,
+            args.runs,
+            args.seed,
+            progress=not args.no_progress,
+            **params,
+        )
     except (ValueError, OSError) as err:  # MapError is a ValueError
         print(f"plan.py: error: {err}", file=sys.stderr)
         return 2
     report["map"] = args.map
+    report["compile_time_s"] = compile_s
     print(
         f"{args.planner} on {args.map}: start {tuple(report['start'])} goal"
         f" {tuple(report['goal'])}, corner cutting {'on' if params['corner_cutting'] else 'off'}"
     )
     print(format_table(args.planner, report["summary"]))
+    print(f"warm-up (numba JIT compilation, not in the times): {compile_s:.3f} s")
     for r in report["runs"]:
         if r["status"] != "found":
             print(f"seed {r['seed']}: {r['status']}: {r['message']}")
     if args.json:
-        args.json.write_text(json.dumps(report, indent=1) + "\n")
+        atomic_write_text(args.json, strict_json(report, indent=1) + "\n")
     if args.plot:
-        plot_report(grid, report, args.plot)
+        with atomic_path(args.plot) as tmp:
+            plot_report(grid, report, tmp)
+    invalid = [r for r in report["runs"] if r["status"] == "invalid query"]
+    if invalid:  # a start or goal outside the map or blocked: bad input, not "no path"
+        print(f"plan.py: error: {invalid[0]['message']}", file=sys.stderr)
+        return 2
     return 0 if report["summary"]["found"] == report["summary"]["runs"] else 1
 
 
 def _main_scen(args: argparse.Namespace, params: dict[str, Any]) -> int:
     scenarios = read_scen(args.scen)
+    if args.line is not None:
+        if args.limit is not None:
+            raise ValueError("give --line or --limit, not both")
+        if args.line > len(scenarios):
+            raise ValueError(f"--line {args.line}: {args.scen} has {len(scenarios)} lines")
+        return _main_scen_line(args, params, scenarios[args.line - 1])
     if args.limit is not None:
         scenarios = scenarios[: args.limit]
     if not scenarios:
         raise ValueError(f"{args.scen}: no scenario lines")
     map_spec = args.map or str(args.scen.parent / scenarios[0].map_name)
     grid = _load(map_spec)
-    report = run_scenarios(args.planner, grid, scenarios, args.seed, **params)
+    compile_s = warm_up(args.planner, **params)
+    report = run_scenarios(
+        args.planner, grid, scenarios, args.seed, progress=not args.no_progress, **params
+    )
+    report["compile_time_s"] = compile_s
     report["map"] = map_spec
     report["scen"] = str(args.scen)
     print(
@@ -158,8 +218,59 @@ def _main_scen(args: argparse.Namespace, params: dict[str, Any]) -> int:
         f"found {s['found']}/{s['lines']}; ratio mean {s['ratio_mean']}, min {s['ratio_min']},"
         f" max {s['ratio_max']}; {s['optimal_within_1e-6']} lines optimal within 1e-6"
     )
+    if s["shorter_than_optimal"]:
+        print(
+            f"{s['shorter_than_optimal']} line(s) shorter than the file's optimum: {ANY_ANGLE_NOTE}"
+        )
     if args.json:
-        args.json.write_text(json.dumps(report, indent=1) + "\n")
+        atomic_write_text(args.json, strict_json(report, indent=1) + "\n")
     if args.plot:
-        print("plan.py: --plot is ignored with --scen", file=sys.stderr)
+        print("plan.py: --plot with --scen needs --line K; no figure drawn", file=sys.stderr)
     return 0 if s["found"] == s["lines"] else 1
+
+
+ANY_ANGLE_NOTE = "any-angle: shorter than the 8-connected optimum is expected"
+
+
+def _main_scen_line(args: argparse.Namespace, params: dict[str, Any], sc: Any) -> int:
+    """One line of a .scen file as one query: runs, table, ratio to the optimum, figure."""
+    map_spec = args.map or str(args.scen.parent / sc.map_name)
+    grid = _load(map_spec)
+    if (sc.width, sc.height) != (grid.width, grid.height):
+        raise ValueError(
+            f"scenario line {args.line} is for a {sc.width}x{sc.height} map,"
+            f" the map is {grid.width}x{grid.height}"
+        )
+    start, goal = sc.start_goal_m(grid)
+    report = run_trials(
+        args.planner,
+        grid,
+        start,
+        goal,
+        args.runs,
+        args.seed,
+        progress=not args.no_progress,
+        **params,
+    )
+    report.update(map=map_spec, scen=str(args.scen), line=args.line, optimal=sc.optimal_length)
+    print(
+        f"{args.planner} on {map_spec}, line {args.line} of {args.scen.name}: cells"
+        f" {sc.start_xy} -> {sc.goal_xy} (Moving AI x, y), start {tuple(report['start'])} goal"
+        f" {tuple(report['goal'])} m, corner cutting {'on' if params['corner_cutting'] else 'off'}"
+    )
+    print(format_table(args.planner, report["summary"]))
+    best = report["summary"]["length"]["best"]
+    if best is not None and sc.optimal_length > 0:
+        ratio = best / grid.resolution / sc.optimal_length
+        report["ratio"] = ratio
+        note = f" ({ANY_ANGLE_NOTE})" if ratio < 1.0 - 1e-6 else ""
+        print(f"best length / the file's optimum {sc.optimal_length:.4f}: ratio {ratio:.3f}{note}")
+    for r in report["runs"]:
+        if r["status"] != "found":
+            print(f"seed {r['seed']}: {r['status']}: {r['message']}")
+    if args.json:
+        atomic_write_text(args.json, strict_json(report, indent=1) + "\n")
+    if args.plot:
+        with atomic_path(args.plot) as tmp:
+            plot_report(grid, report, tmp)
+    return 0 if report["summary"]["found"] == report["summary"]["runs"] else 1

@@ -18,6 +18,7 @@ import sys
 from pathlib import Path
 
 from iacodwa_bench.cli import nonneg_int, positive_int
+from iacodwa_bench.cli_help import HelpFormatter
 from iacodwa_bench.reproduce.report import PARTS, ReproConfig, fill_docs_from_tables, reproduce
 
 
@@ -25,14 +26,15 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="reproduce_paper.py",
         description=__doc__.splitlines()[0],
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+        formatter_class=HelpFormatter,
         allow_abbrev=False,
     )
     p.add_argument(
         "--out",
         type=Path,
         default=Path("docs"),
-        help="output folder (tables/, figures/, results.json)",
+        help="output folder (tables/, figures/, results.json); the default, docs, overwrites"
+        " the shipped tables and figures and refreshes the docs' generated blocks",
     )
     p.add_argument("--quick", action="store_true", help="CI mode: a few runs per row, small maps")
     p.add_argument(
@@ -51,7 +53,14 @@ def build_parser() -> argparse.ArgumentParser:
         choices=list(PARTS),
         help="run only this part (repeatable; default: all)",
     )
-    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    p.add_argument(
+        "--no-progress",
+        "--quiet",
+        dest="no_progress",
+        action="store_true",
+        help="no progress on stderr (shown by default: one line per part, and a bar on a"
+        " terminal or lines of its episodes and runs)",
+    )
     p.add_argument(
         "--fill-docs",
         action="store_true",
@@ -86,7 +95,7 @@ def main(argv: list[str] | None = None) -> int:
         shared=args.shared,
         parts=tuple(args.part) if args.part else PARTS,
         command=" ".join(["python scripts/reproduce_paper.py", *map(shlex.quote, argv)]).strip(),
-        progress=not args.quiet,
+        progress=not args.no_progress,
     )
     doc = reproduce(cfg)
     for name in cfg.parts:
@@ -103,5 +112,3 @@ def main(argv: list[str] | None = None) -> int:
     for doc_name, names in doc.get("filled_blocks", {}).items():
         print(f"refreshed {len(names)} block(s) of {cfg.out / doc_name}")
     return 0
-
-

@@ -18,19 +18,55 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
+import textwrap
 
 from iacodwa_bench.cli import parse_key_values
-from iacodwa_bench.sweep import sweep
+from iacodwa_bench.cli_help import HelpFormatter
+from iacodwa_bench.progress import add_progress_option
+from iacodwa_bench.sweep import SWEPT_POLICIES, check_overrides, fusion_keys, preset_values, sweep
+
+
+def keys_epilog() -> str:
+    """Every FusionConfig key, its default and meaning (the text of ``--help``)."""
+    lines = [
+        "FusionConfig keys for --set (default, then the swept presets' own value where it"
+        f" differs; {', '.join(SWEPT_POLICIES)}):"
+    ]
+    for name, default, meaning in fusion_keys():
+        presets = "".join(f", {p}: {v!r}" for p, v in preset_values(name).items())
+        head = f"  {name} (default {default!r}{presets}): "
+        lines += textwrap.wrap(
+            head + meaning, width=96, subsequent_indent="      ", break_on_hyphens=False
+        )
+    return "\n".join(lines)
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
-    p.add_argument("--workers", type=int, default=2)
+    p = argparse.ArgumentParser(
+        description=__doc__.splitlines()[0],
+        epilog=keys_epilog(),
+        formatter_class=HelpFormatter,
+    )
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override one FusionConfig field of every swept policy (repeatable; value read"
+        " as YAML); the keys are listed below",
+    )
+    p.add_argument("--workers", type=int, default=2, help="processes for the episodes")
+    add_progress_option(p, "episodes")
     args = p.parse_args(argv)
     try:
         overrides = parse_key_values(args.set, "--set")
     except ValueError as err:
         p.error(str(err))
-    print(json.dumps(sweep(overrides, args.workers), indent=1))
+    try:
+        check_overrides(overrides)  # a bad key fails here, before any worker starts
+    except ValueError as err:
+        print(f"sweep_fusion.py: error: {' '.join(str(err).split())}", file=sys.stderr)
+        return 2
+    print(json.dumps(sweep(overrides, args.workers, progress=not args.no_progress), indent=1))
     return 0

@@ -14,27 +14,33 @@ and command). Exit status 2 on a bad argument, config or env keyword.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
-from iacodwa_bench.cli import positive_int
+from iacodwa_bench.cli import exit_codes, nonneg_int, positive_int
+from iacodwa_bench.cli_help import HelpFormatter
+from iacodwa_bench.progress import add_progress_option
 from iacodwa_bench.training import (
     ConfigError,
     check_env_kwargs,
+    convert_model,
     load_config,
     parse_env_kwargs,
-    train,
+    train_run,
     with_overrides,
 )
 from iacodwa_gym.registration import ENV_ID
+from planners.learned import SAFE_FILE, inspect_sb3_zip, refuse_untrusted_zip
 
 
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         description="Train PPO / SAC on IndoorAGV-v0.",
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+        formatter_class=HelpFormatter,
+        epilog=exit_codes("(none: a finished run exits 0)"),
     )
-    p.add_argument("--algo", required=True, choices=["ppo", "sac"])
+    p.add_argument("--algo", required=True, choices=["ppo", "sac"], help="the algorithm (required)")
     p.add_argument(
         "--config",
         type=Path,
@@ -49,14 +55,33 @@ def build_parser() -> argparse.ArgumentParser:
         help="env keywords over the config's (values read as YAML), e.g. map=caves map_size=20",
     )
     p.add_argument("--timesteps", type=positive_int, help="total steps (default: the config's)")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument(
+        "--seed", type=nonneg_int, default=0, help="seeds SB3, the training envs and the eval env"
+    )
     p.add_argument("--n-envs", type=positive_int, help="parallel envs (default: the config's)")
     p.add_argument("--vec-env", choices=["subproc", "dummy"], help="default: the config's")
     p.add_argument("--eval-freq", type=positive_int, help="steps between evaluations")
     p.add_argument("--eval-episodes", type=positive_int, help="episodes per evaluation")
     p.add_argument("--out", type=Path, help="run directory (default: runs/<algo>)")
-    p.add_argument("--resume", type=Path, help="model .zip to continue training from")
-    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    p.add_argument(
+        "--resume",
+        type=Path,
+        help="SB3 model .zip to continue training from (only with --trust-model)",
+    )
+    p.add_argument(
+        "--trust-model",
+        action="store_true",
+        help="load an SB3 .zip for --resume / --convert, and the SAC replay buffer beside it"
+        " (both hold pickles: loading can run code; trust their source)",
+    )
+    p.add_argument(
+        "--convert",
+        type=Path,
+        metavar="FILE.zip",
+        help="convert an SB3 .zip into the safe model format (FILE.json + FILE.pt, or"
+        " best_policy.json for best_model.zip; --out: the folder or .json) and exit",
+    )
+    add_progress_option(p, "timesteps")
     p.add_argument("--verbose", type=int, default=0, help="SB3 verbosity (0, 1, 2)")
     return p
 
@@ -67,6 +92,18 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.resume is not None and not args.resume.is_file():
         parser.error(f"--resume: file not found: {args.resume}")
+    if args.convert is not None:
+        return _convert(args)
+    out = args.out if args.out is not None else Path("runs") / args.algo
+    try:
+        _check_out(out)
+        if args.resume is not None:
+            inspect_sb3_zip(args.resume, args.algo)
+            if not args.trust_model:
+                refuse_untrusted_zip(args.resume, args.algo)
+    except (ValueError, OSError) as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
 
     try:
         cfg = load_config(args.algo, args.config, args.env_id)
@@ -89,8 +126,7 @@ def main(argv: list[str] | None = None) -> int:
     except (ValueError, TypeError, KeyError, OSError) as err:  # the env's own validation
         print(f"error: --env-kwargs / env_kwargs rejected by the env: {err}", file=sys.stderr)
         return 2
-    out = args.out if args.out is not None else Path("runs") / args.algo
-    last = train(
+    result = train_run(
         cfg,
         out,
         seed=args.seed,
@@ -98,11 +134,57 @@ def main(argv: list[str] | None = None) -> int:
         progress=not args.no_progress,
         verbose=args.verbose,
         argv=argv,
+        trust_model=args.trust_model,
+    )
+    extra = (
+        ""
+        if result.new_timesteps == cfg.n_timesteps
+        else f" ({cfg.n_timesteps} asked for: SB3 trains whole rollouts)"
     )
     print(
-        f"trained {cfg.algo} for {cfg.n_timesteps} steps; last model: {last}; "
-        f"best model: {out / 'best_model.zip'}"
+        f"trained {cfg.algo} for {result.new_timesteps} steps{extra}, {result.timesteps} in all;"
+        f" last model: {result.last}"
     )
+    if result.evaluations == 0:
+        print(
+            f"no evaluation ran (--eval-freq {cfg.eval_freq} steps is more than this run's"
+            f" {result.new_timesteps})"
+            + (
+                f": best model = last model: {result.best}"
+                if result.best_is_last
+                else f"; best model (from an earlier run): {result.best}"
+            )
+        )
+    else:
+        print(f"best model ({result.evaluations} evaluation(s)): {result.best}")
     return 0
 
 
+def _check_out(out: Path) -> None:
+    """The run directory can be created and written (checked before training starts)."""
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out {out}: exists and is not a directory")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise ValueError(f"--out {out}: cannot create it: {err.strerror}") from None
+    if not os.access(out, os.W_OK | os.X_OK):
+        raise ValueError(f"--out {out}: not writable")
+
+
+def _convert(args: argparse.Namespace) -> int:
+    """``--convert FILE.zip``: the safe format, written beside it or to ``--out``."""
+    try:
+        if not args.convert.is_file():
+            raise FileNotFoundError(f"--convert: file not found: {args.convert}")
+        if args.out is not None:
+            target = args.out if args.out.suffix == ".json" else args.out / SAFE_FILE
+            _check_out(target.parent)
+        else:
+            target = None
+        path = convert_model(args.convert, args.algo, target, trust=args.trust_model)
+    except (ValueError, OSError) as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    print(f"converted {args.convert} -> {path} (weights: {path.with_suffix('.pt')})")
+    return 0

@@ -43,3 +43,22 @@ PAPER_TABLE1: dict[str, tuple[tuple[float, float, float], ...]] = {
     "ACO": ((32.0416, 36.4558, 32.9850), (8, 16, 11), (27, 40, 32), (10.0538, 12.2822, 10.7681)),
     "IACO": ((28.6595, 28.6595, 28.6595), (3, 3, 3), (4, 9, 6), (8.2838, 9.7868, 8.8456)),
 }
+
+#: Tables 3-4 of the article (its own maps, not public): per algorithm, whether it reached the
+#: target, its optimal path length (m) and number of turns (None: not reached).
+PAPER_FUSION: dict[str, dict[str, tuple[float | None, int | None]]] = {
+    "table3": {
+        "DWA": (None, None),
+        "ACO": (30.5563, 10),
+        "[33]": (28.5563, 9),
+        "[35]": (28.4260, 4),
+        "IACO-DWA": (27.5460, 4),
+    },
+    "table4": {
+        "DWA": (None, None),
+        "ACO": (74.1543, 31),
+        "[33]": (66.1573, 20),
+        "[35]": (64.7160, 14),
+        "IACO-DWA": (63.6731, 14),
+    },
+}

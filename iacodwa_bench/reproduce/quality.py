@@ -29,7 +29,7 @@ BARN_TIME_LIMIT = 100.0  # seconds
 # Extra BARN rows: a preset with FusionConfig overrides, under "preset, field" labels.
 BARN_VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {
     f"{name}, switch_needs_sight": (name, {"switch_needs_sight": True})
-    for name in ("acodwa", "iacodwa")
+    for name in ("acodwa", "iacodwa-plus")
 }
 BARN_CHALLENGE_SPEED = 2.0  # m/s, the speed the challenge's score uses for its robot
 
@@ -136,7 +136,9 @@ def movingai_quality(cfg: ReproConfig) -> dict[str, Any]:
             if p == "visibility" and cells > 256 * 256:
                 continue  # choice: the visibility graph of a 512 x 512 map is too slow here
             items.append((str(map_path), str(scen_path), p, ids, cfg.seed))
-    results = parallel_map(_movingai_task, items, cfg.workers)
+    results = parallel_map(
+        _movingai_task, items, cfg.workers, progress=cfg.progress, desc="movingai: map x planner"
+    )
     rows, tables = movingai_tables(cfg, k, results)
     return {"lines_per_map": k, "rows": rows, "tables": tables}
 
@@ -279,9 +281,9 @@ def barn_quality(cfg: ReproConfig) -> dict[str, Any]:
         return {"skipped": f"BARN data not found at {folder} (pass --shared DIR)"}
     ids = sorted(int(p.stem.split("_")[1]) for p in (folder / "grid_files").glob("grid_*.npy"))
     if cfg.quick:
-        ids, policies = ids[:2], ("dwa", "iacodwa")
+        ids, policies = ids[:2], ("dwa", "iacodwa", "iacodwa-plus")
     else:
-        policies = ("dwa", "idwa", "acodwa", "iacodwa", "astar-dwa", "theta-dwa")
+        policies = ("dwa", "idwa", "acodwa", "iacodwa", "iacodwa-plus", "astar-dwa", "theta-dwa")
         # The shipped learned baselines (planners/learned.py), where their models exist.
         policies += tuple(a for a in ("ppo", "sac") if (DEFAULT_MODEL_DIR / a).is_dir())
     rows_of = {name: (name, {}) for name in policies}
@@ -302,7 +304,7 @@ def barn_quality(cfg: ReproConfig) -> dict[str, Any]:
                 "max_steps": int(round(BARN_TIME_LIMIT / dt)),
             }
             specs.append(EpisodeSpec(name, cfg.seed, env_kwargs, overrides, record_trajectory=True))
-    episodes = evaluate(specs, workers=cfg.workers)
+    episodes = evaluate(specs, workers=cfg.workers, progress=cfg.progress)
     k = 0
     per_world = []
     for name in rows_of:

@@ -120,7 +120,7 @@ def dwa_experiment(cfg: ReproConfig) -> dict[str, Any]:
             for i in range(n):
                 heading = float(np.random.default_rng(cfg.seed + i).uniform(-math.pi, math.pi))
                 items.append((task, label, index, cfg.seed + i, heading))
-    results = parallel_map(_dwa_run, items, cfg.workers)
+    results = parallel_map(_dwa_run, items, cfg.workers, progress=cfg.progress, desc="dwa runs")
     tables, rows = dwa_tables(cfg, n, results)
     grid = load_map("paper_env2_20x20")
     tasks = {task: task_of(grid, task) for task in DWA_TASKS}

@@ -18,7 +18,7 @@ from iacodwa_bench.reproduce.config import (
     task_of,
     write_table,
 )
-from iacodwa_bench.reproduce.numbers import PAPER_CLAIMS
+from iacodwa_bench.reproduce.numbers import PAPER_CLAIMS, PAPER_FUSION
 from iacodwa_bench.reproduce.sec62 import GOAL_TOLERANCE
 from iacodwa_bench.summary import fmt_cell, stats, write_csv
 from iacodwa_gym.maps import OccupancyGrid, load_map
@@ -38,8 +38,18 @@ FUSION_ROWS: tuple[tuple[str, str, str, dict[str, Any]], ...] = (
     ("IACO (global path)", "planner", IACODWA_PLANNER, {}),
     ("ACO-DWA ([35] stand-in)", "policy", "acodwa", {}),
     ("IACO-DWA", "policy", "iacodwa", {}),
-    ("A*-DWA", "policy", "astar-dwa", {}),
+    ("IACO-DWA-plus (ours)", "policy", "iacodwa-plus", {}),
+    ("A*-DWA (ours)", "policy", "astar-dwa", {}),
 )
+
+#: The article's row (numbers.PAPER_FUSION) each of ours stands beside.
+ARTICLE_ROW = {
+    "DWA": "DWA",
+    "ACO": "ACO",
+    "ACO-DWA ([35] stand-in)": "[35]",
+    "IACO-DWA": "IACO-DWA",
+    "IACO-DWA-plus (ours)": "IACO-DWA",
+}
 
 NEAR_GOAL = 0.2  # metres: "came near the goal" column of Tables 3-4 (the env's default tolerance)
 
@@ -142,7 +152,7 @@ def fusion_experiment(cfg: ReproConfig, table: str) -> dict[str, Any]:
         if kind == "policy"
         for i in range(n)
     ]
-    episodes = evaluate(specs, workers=cfg.workers)
+    episodes = evaluate(specs, workers=cfg.workers, progress=cfg.progress)
     for e in episodes:
         traj = np.asarray(e.get("trajectory") or np.zeros((0, 2)), dtype=float)
         e["closest_m"] = (
@@ -196,10 +206,18 @@ def fusion_tables(
         r = rows[label]
         shown = f"`{name}`" + "".join(f" {k}={v}" for k, v in params.items())
         scale = deg
+        article = PAPER_FUSION[table].get(ARTICLE_ROW.get(label, ""))
+        if article is None:
+            article_cells = ["", ""]
+        elif article[0] is None:
+            article_cells = ["not reached", "-"]
+        else:
+            article_cells = [f"{article[0]:.4f}", str(article[1])]
         md_rows.append(
             [
                 label,
                 shown + (" (path)" if kind == "planner" else ""),
+                *article_cells,
                 f"{r['reached']}/{r['runs']}",
                 "-" if kind == "planner" else str(r["collisions"]),
                 "-" if kind == "planner" else f"{r['near_goal']}/{r['runs']}",
@@ -228,6 +246,8 @@ def fusion_tables(
     headers = [
         "algorithm",
         "registry name",
+        "article: length m",
+        "article: turns",
         "reached",
         "collisions",
         f"within {NEAR_GOAL:g} m",
@@ -263,7 +283,9 @@ def fusion_tables(
         f" clearance = distance from the {robot.radius:g} m body to the nearest obstacle"
         " (negative = overlap); heading change = total |heading change| along the path;"
         f' "within {NEAR_GOAL:g} m" = runs whose path came that close to the goal, reached or'
-        " not."
+        " not. The article's columns: its Table " + number + " (its own map, not public), beside"
+        " the row that stands for it; `iacodwa` is the article's method, `iacodwa-plus` our"
+        " refinement of it, `astar-dwa` a baseline of ours."
     )
     if cfg.quick and table == "table4":
         caption += " QUICK MODE: a 20x20 map stands in for the 50x50 map."
@@ -298,60 +320,76 @@ def headline_claims(cfg: ReproConfig, fusion: dict[str, dict[str, Any]]) -> dict
     md_rows, csv_rows = [], []
     for table, res in fusion.items():
         rows = res["rows"]
-        ours, aco, other = rows["IACO-DWA"], rows["ACO"], rows["ACO-DWA ([35] stand-in)"]
+        aco, other = rows["ACO"], rows["ACO-DWA ([35] stand-in)"]
         paper = PAPER_CLAIMS[table]
-        claims = {
-            "length_vs_aco_pct": (
-                pct(aco["path_length"]["best"], ours["path_length"]["best"]),
-                pct(aco["path_length"]["mean"], ours["path_length"]["mean"]),
-            ),
-            "turns_vs_aco_pct": (
-                pct(aco["turns"]["best"], ours["turns"]["best"]),
-                pct(aco["turns"]["mean"], ours["turns"]["mean"]),
-            ),
-            "length_vs_fusion35_pct": (
-                pct(other["path_length"]["best"], ours["path_length"]["best"]),
-                pct(other["path_length"]["mean"], ours["path_length"]["mean"]),
-            ),
+        per_policy = {
+            policy: _claims(pct, rows[label], aco, other)
+            for policy, label in CLAIMED.items()
         }
         out[table] = {
-            k: {"paper": paper[k], "ours_best": b, "ours_mean": m} for k, (b, m) in claims.items()
+            policy: {
+                k: {"paper": paper[k], "ours_best": b, "ours_mean": m}
+                for k, (b, m) in claims.items()
+            }
+            for policy, claims in per_policy.items()
         }
         what = {
             "length_vs_aco_pct": "path length vs ACO",
             "turns_vs_aco_pct": "turns vs ACO",
             "length_vs_fusion35_pct": "path length vs ACO-DWA ([35] / stand-in)",
         }
-        for key, (best, mean) in claims.items():
-            md_rows.append(
-                [
-                    f"Table {table[-1]} ({res['map']})",
-                    what[key],
-                    f"{paper[key]:.1f} %",
-                    _pct(best),
-                    _pct(mean),
-                ]
-            )
-            csv_rows.append([table, res["map"], key, paper[key], best, mean])
+        for key in what:
+            cells = [f"Table {table[-1]} ({res['map']})", what[key], f"{paper[key]:.1f} %"]
+            for policy in CLAIMED:
+                best, mean = per_policy[policy][key]
+                cells += [_pct(best), _pct(mean)]
+                csv_rows.append([table, res["map"], policy, key, paper[key], best, mean])
+            md_rows.append(cells)
     caption = (
-        "Headline claims (abstract, Sections 6.3.1-6.3.2): reduction = (reference - IACO-DWA)"
-        " / reference, of the best values over the runs (as the article), and of the means."
-        ' Positive = IACO-DWA shorter / fewer turns. The paper\'s "vs [35]" for the 50x50 map'
-        " is computed from its Table 4 (64.7160 -> 63.6731 m). `-` = a row without any run"
-        " that reached the goal."
+        "Headline claims (abstract, Sections 6.3.1-6.3.2): reduction = (reference - ours)"
+        " / reference, of the best values over the runs (as the article), and of the means,"
+        " for the article's method (`iacodwa`) and our refinement (`iacodwa-plus`)."
+        " Positive = shorter / fewer turns. ACO is the traditional ACO with eta = 1/d_je (the"
+        " reading that reproduces the article's ACO results, docs/PLANNERS.md). The paper's"
+        ' "vs [35]" for the 50x50 map is computed from its Table 4 (64.7160 -> 63.6731 m).'
+        " `-` = a row without any run that reached the goal."
     )
+    headers = ["experiment", "reduction of", "article"]
+    for policy in CLAIMED:
+        headers += [f"`{policy}` (best of runs)", f"`{policy}` (means)"]
     out["tables"] = {
         "claims": write_table(
             cfg,
             "claims",
             caption,
-            ["experiment", "reduction of", "article", "ours (best of runs)", "ours (means)"],
+            headers,
             md_rows,
-            ["table", "map", "claim", "paper_pct", "ours_best_pct", "ours_mean_pct"],
+            ["table", "map", "policy", "claim", "paper_pct", "ours_best_pct", "ours_mean_pct"],
             csv_rows,
         )
     }
     return out
+
+
+#: The policies whose reductions the claims table gives, and their rows in Tables 3-4.
+CLAIMED = {"iacodwa": "IACO-DWA", "iacodwa-plus": "IACO-DWA-plus (ours)"}
+
+
+def _claims(pct: Any, ours: dict, aco: dict, other: dict) -> dict[str, tuple[Any, Any]]:
+    return {
+        "length_vs_aco_pct": (
+            pct(aco["path_length"]["best"], ours["path_length"]["best"]),
+            pct(aco["path_length"]["mean"], ours["path_length"]["mean"]),
+        ),
+        "turns_vs_aco_pct": (
+            pct(aco["turns"]["best"], ours["turns"]["best"]),
+            pct(aco["turns"]["mean"], ours["turns"]["mean"]),
+        ),
+        "length_vs_fusion35_pct": (
+            pct(other["path_length"]["best"], ours["path_length"]["best"]),
+            pct(other["path_length"]["mean"], ours["path_length"]["mean"]),
+        ),
+    }
 
 
 def _pct(value: float | None) -> str:

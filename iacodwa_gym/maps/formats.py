@@ -82,7 +82,10 @@ def _bad_char(line: str, allowed: str, where: str, line_no: int) -> MapError:
 
 def _check_size(rows: int, cols: int, where: str) -> None:
     if rows * cols > MAX_CELLS:
-        raise MapError(f"{where}: {rows}x{cols} cells is more than the limit of {MAX_CELLS}")
+        raise MapError(
+            f"{where}: {rows}x{cols} cells is more than the limit of {MAX_CELLS} cells"
+            " (the largest map loaded: MAX_CELLS in iacodwa_gym/maps/formats.py)"
+        )
 
 
 def _check_resolution(value: Any, what: str) -> float:
@@ -166,7 +169,9 @@ def parse_movingai(data: bytes, where: str = "<movingai>") -> np.ndarray:
     dims = {}
     for key in ("height", "width"):
         value = fields[key]
-        if not value.isdigit() or int(value) == 0:
+        # at most 9 digits: a header number of thousands of digits is no map (and int() of
+        # more than 4300 digits raises Python's own ValueError)
+        if not (value.isascii() and value.isdigit()) or len(value) > 9 or int(value) == 0:
             raise MapError(f"{where}: header {key} must be a positive integer, got {value!r}")
         dims[key] = int(value)
     h, w = dims["height"], dims["width"]
@@ -429,6 +434,19 @@ def format_pgm(pixels: np.ndarray) -> bytes:
 _PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 
+def _check_png_header(data: bytes, where: str) -> None:
+    """Refuse a PNG whose IHDR header (the first chunk) gives more than
+    ``MAX_CELLS`` pixels, before any pixel data is decompressed (a small file can hold a
+    huge image)."""
+    if len(data) < 24 or data[12:16] != b"IHDR":
+        return  # no size to read: the chunk check reports the damage
+    width = int.from_bytes(data[16:20], "big")
+    height = int.from_bytes(data[20:24], "big")
+    if width == 0 or height == 0:
+        raise MapError(f"{where}: PNG size must be positive, got {width}x{height}")
+    _check_size(height, width, where)
+
+
 def _check_png_chunks(data: bytes, where: str) -> None:
     """Verify every chunk's CRC up to IEND: pillow skips the CRC of the image data (IDAT), so
     a damaged PNG could otherwise decode to wrong pixels without an error."""
@@ -461,6 +479,7 @@ def _read_image(path: Path, where: str) -> tuple[np.ndarray, np.ndarray | None]:
         arr, maxval = parse_pgm(data, where)
         return arr / maxval, None
     if data[:8] == _PNG_SIGNATURE:
+        _check_png_header(data, where)  # the size, before anything is decoded
         _check_png_chunks(data, where)
     # Pillow can fail on a damaged file in many ways (OSError, SyntaxError, struct.error,
     # ValueError, EOFError, ...): any failure to decode is reported as a MapError.
@@ -468,6 +487,7 @@ def _read_image(path: Path, where: str) -> tuple[np.ndarray, np.ndarray | None]:
 
     try:
         with Image.open(io.BytesIO(data)) as im:
+            _check_size(im.size[1], im.size[0], where)  # from the header, before decoding
             im.load()
             if im.mode in ("I;16", "I;16B", "I;16L", "I"):
                 arr = np.asarray(im, dtype=np.float64)

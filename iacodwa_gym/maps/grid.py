@@ -313,7 +313,10 @@ class OccupancyGrid:
         """
         pts = []
         for label, p in (("start", start), ("goal", goal)):
-            arr = np.asarray(p, dtype=float)
+            try:
+                arr = np.asarray(p, dtype=float)
+            except (TypeError, ValueError):  # "ab", a dict, ...: not two numbers
+                arr = np.zeros(0)
             if arr.shape != (2,) or not np.isfinite(arr).all():
                 raise MapError(f"{what}: {label} must be two finite numbers (x, y), got {p!r}")
             if not self.contains(arr):

@@ -37,6 +37,7 @@ import yaml
 
 from iacodwa_gym.maps.catalogue import META_SUFFIX, shipped_map_path
 from iacodwa_gym.maps.formats import (
+    MAX_FILE_BYTES,
     ROS_DEFAULT_FREE_THRESH,
     ROS_DEFAULT_OCCUPIED_THRESH,
     ROS_MODES,
@@ -216,11 +217,36 @@ def _stem(path: Path) -> str:
 
 
 # ===================================================================== ROS map_server YAML
+_ROS_NUMBER_KEYS = ("resolution", "occupied_thresh", "free_thresh")
+
+
+def _as_float(value: Any) -> Any:
+    """A string that parses as a float, as that float (anything else unchanged)."""
+    if isinstance(value, str):
+        try:
+            return float(value.strip())
+        except ValueError:
+            return value
+    return value
+
+
+def _ros_numbers(doc: dict[str, Any]) -> dict[str, Any]:
+    """The numeric keys of a ROS map YAML read as ROS's map_server reads them: YAML 1.1
+    takes ``5e-2`` (no dot) for a string, map_server for the number 0.05."""
+    out = dict(doc)
+    for key in _ROS_NUMBER_KEYS:
+        if key in out:
+            out[key] = _as_float(out[key])
+    if isinstance(out.get("origin"), list):
+        out["origin"] = [_as_float(v) for v in out["origin"]]
+    return out
+
+
 def _load_ros_yaml(path: Path, unknown_as_blocked: bool) -> _Loaded:
     where = str(path)
     if path.name.lower().endswith(META_SUFFIX):
         raise MapError(f"{path}: '{META_SUFFIX}' names a metadata sidecar; load the map file")
-    doc = _read_yaml(path)
+    doc = _ros_numbers(_read_yaml(path))
     _unknown_keys(doc, _ROS_KEYS, where)
     for key in ("image", "resolution", "origin"):
         if key not in doc:
@@ -456,25 +482,43 @@ def read_scen(path: str | Path) -> list[Scenario]:
     """Parse a Moving AI scenario file (``version 1`` header, tab-separated lines).
 
     Raises:
-        ValueError: naming the file and line of a malformed entry.
+        MapError: (a ValueError) naming the file and line of a malformed entry: a wrong number
+            of fields, a malformed, negative or too long integer, an optimal length that is
+            not a finite number >= 0; or a file that cannot be read or is not text.
     """
     p = Path(path)
     try:
-        lines = p.read_text().replace("\r", "").splitlines()
+        if p.stat().st_size > MAX_FILE_BYTES:
+            raise MapError(f"{p}: {p.stat().st_size} bytes is too large for a scenario file")
+        text = p.read_bytes().decode("utf-8")
     except OSError as err:
-        raise ValueError(f"cannot read scenario file {p}: {err}") from err
+        raise MapError(f"cannot read scenario file {p}: {err}") from err
+    except UnicodeDecodeError as err:
+        raise MapError(f"{p}: not a text file (byte offset {err.start})") from None
+    lines = text.replace("\r", "").splitlines()
     out = []
     for no, line in enumerate(lines, start=1):
         if not line.strip() or line.lower().startswith("version"):
             continue
         parts = line.split("\t") if "\t" in line else line.split()
         if len(parts) != 9:
-            raise ValueError(f"{p}:{no}: expected 9 fields, got {len(parts)}: {line!r}")
+            raise MapError(f"{p}:{no}: expected 9 fields, got {len(parts)}: {line[:80]!r}")
+        ints = [parts[i].strip() for i in (0, 2, 3, 4, 5, 6, 7)]
+        if not all(t.isascii() and t.isdigit() and len(t) <= 9 for t in ints):
+            raise MapError(
+                f"{p}:{no}: bucket, width, height and coordinates must be integers >= 0"
+                f" (at most 9 digits), in {line[:80]!r}"
+            )
+        b, mw, mh, sx, sy, gx, gy = (int(t) for t in ints)
         try:
-            b, mw, mh, sx, sy, gx, gy = (int(parts[i]) for i in (0, 2, 3, 4, 5, 6, 7))
             opt = float(parts[8])
-        except ValueError as err:
-            raise ValueError(f"{p}:{no}: malformed number in {line!r}") from err
+        except ValueError:
+            opt = math.nan
+        if not math.isfinite(opt) or opt < 0:
+            raise MapError(
+                f"{p}:{no}: the optimal length must be a finite number >= 0, got"
+                f" {parts[8][:40]!r}"
+            )
         out.append(Scenario(b, parts[1], mw, mh, (sx, sy), (gx, gy), opt))
     return out
 
