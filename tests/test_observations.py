@@ -30,7 +30,9 @@ def test_spaces():
     obs, _ = env.reset(seed=1)
     for _ in range(100):
         assert box.contains(obs)
-        obs, *_ = env.step(env.action_space.sample())
+        obs, _, term, trunc, _ = env.step(env.action_space.sample())
+        if term or trunc:  # stepping past the end is an error (docs/RELIABILITY.md)
+            obs, _ = env.reset()
 
 
 def test_registry_names_both_types():

@@ -13,17 +13,18 @@ import json
 from pathlib import Path
 
 from iacodwa_bench.ablation import markdown, run
-from iacodwa_bench.cli import nonneg_int, positive_int
+from iacodwa_bench.cli import exit_codes, nonneg_int, positive_int
 from iacodwa_bench.progress import add_progress_option
 from iacodwa_bench.summary import to_json
 
-EPILOG = "exit status: 0 done, 2 bad input"
+EPILOG = exit_codes("(not used: a finished run exits 0)")
 
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(
         description=__doc__.splitlines()[0],
         epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument(
         "--seeds", type=positive_int, default=2, help="episodes per shipped map (default: 2)"

@@ -12,11 +12,16 @@ from __future__ import annotations
 import argparse
 import json
 
+from iacodwa_bench.cli import exit_codes
 from iacodwa_bench.speed import run_dwa
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(
+        description=__doc__.splitlines()[0],
+        epilog=exit_codes("(not used: a finished run exits 0)"),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     parser.add_argument("--quick", action="store_true", help="fewer repetitions")
     args = parser.parse_args(argv)
     print(json.dumps(run_dwa(quick=args.quick), indent=2))

@@ -26,6 +26,7 @@ import sys
 from pathlib import Path
 
 from iacodwa_bench.bench_fusion import POLICIES, SHIPPED, markdown, quality, run
+from iacodwa_bench.cli import exit_codes
 from iacodwa_bench.cli_help import HelpFormatter
 from iacodwa_bench.progress import add_progress_option
 from iacodwa_gym.maps.generators import GENERATOR_FAMILIES
@@ -35,6 +36,7 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(
         description=__doc__.splitlines()[0],
         formatter_class=HelpFormatter,
+        epilog=exit_codes("(not used: a finished run exits 0)"),
     )
     p.add_argument("--quick", action="store_true", help="fewer repetitions")
     p.add_argument("--tables", action="store_true", help="the full quality tables")

@@ -19,11 +19,16 @@ import json
 from pathlib import Path
 
 from iacodwa_bench.bench_planners import MOVINGAI_LINES, bench_movingai, run
+from iacodwa_bench.cli import exit_codes
 from iacodwa_bench.progress import add_progress_option
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(
+        description=__doc__.splitlines()[0],
+        epilog=exit_codes("(not used: a finished run exits 0)"),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     parser.add_argument("--quick", action="store_true", help="3 seeds, fewer cases")
     parser.add_argument(
         "--movingai-lines",

@@ -9,12 +9,17 @@ import argparse
 import json
 from pathlib import Path
 
+from iacodwa_bench.cli import exit_codes
 from iacodwa_bench.progress import add_progress_option
 from iacodwa_bench.speed import SUITES, benchmark_report
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(
+        description=__doc__.splitlines()[0],
+        epilog=exit_codes("(not used: a finished run exits 0)"),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     parser.add_argument("--suite", action="append", choices=SUITES, help="run only these suites")
     parser.add_argument("--quick", action="store_true", help="fewer repetitions (smoke test)")
     parser.add_argument("--out", type=Path, help="also write the JSON to this file")

@@ -20,7 +20,7 @@ import sys
 import time
 from pathlib import Path
 
-from iacodwa_bench.cli import positive_int
+from iacodwa_bench.cli import exit_codes, positive_int
 from iacodwa_bench.progress import add_progress_option
 from iacodwa_bench.reproduce.map_hypothesis import (
     candidate_maps,
@@ -34,7 +34,11 @@ from iacodwa_bench.reproduce.map_hypothesis_report import write_outputs
 
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
-        prog="map_hypothesis.py", description=__doc__.splitlines()[0], allow_abbrev=False
+        prog="map_hypothesis.py",
+        description=__doc__.splitlines()[0],
+        allow_abbrev=False,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog=exit_codes("(not used: a finished run exits 0)"),
     )
     p.add_argument(
         "--seeds",

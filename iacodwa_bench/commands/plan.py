@@ -52,6 +52,7 @@ def build_parser() -> argparse.ArgumentParser:
         prog="plan.py",
         description=__doc__.splitlines()[0],
         allow_abbrev=False,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog=exit_codes("no path found (a run or a scenario line)")
         + "\n\nTimes exclude numba's JIT compilation: the planner first plans once on a tiny"
         "\nmap (its time is reported apart, as compile_time_s).",

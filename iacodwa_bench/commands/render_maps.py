@@ -18,6 +18,7 @@ import sys
 import tempfile
 from pathlib import Path
 
+from iacodwa_bench.cli import exit_codes
 from iacodwa_bench.figures import render_map
 from iacodwa_gym.maps import (
     SHIPPED_MAPS_DIR,
@@ -98,7 +99,11 @@ def _stale_generated(folder: Path) -> list[str]:
 
 def main(argv: list[str] | None = None) -> int:
     """Command line entry point; returns the exit status."""
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(
+        description=__doc__.split("\n")[0],
+        epilog=exit_codes("a shipped map has a problem (listed)"),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     parser.add_argument(
         "--rebuild",
         action="store_true",

@@ -17,7 +17,7 @@ import shlex
 import sys
 from pathlib import Path
 
-from iacodwa_bench.cli import nonneg_int, positive_int
+from iacodwa_bench.cli import exit_codes, nonneg_int, positive_int
 from iacodwa_bench.cli_help import HelpFormatter
 from iacodwa_bench.reproduce.report import PARTS, ReproConfig, fill_docs_from_tables, reproduce
 
@@ -27,6 +27,7 @@ def build_parser() -> argparse.ArgumentParser:
         prog="reproduce_paper.py",
         description=__doc__.splitlines()[0],
         formatter_class=HelpFormatter,
+        epilog=exit_codes("(not used: a finished run exits 0)"),
         allow_abbrev=False,
     )
     p.add_argument(

@@ -21,7 +21,7 @@ import json
 import sys
 import textwrap
 
-from iacodwa_bench.cli import parse_key_values
+from iacodwa_bench.cli import exit_codes, parse_key_values
 from iacodwa_bench.cli_help import HelpFormatter
 from iacodwa_bench.progress import add_progress_option
 from iacodwa_bench.sweep import SWEPT_POLICIES, check_overrides, fusion_keys, preset_values, sweep
@@ -45,7 +45,7 @@ def keys_epilog() -> str:
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(
         description=__doc__.splitlines()[0],
-        epilog=keys_epilog(),
+        epilog=keys_epilog() + "\n\n" + exit_codes("(not used: a finished run exits 0)"),
         formatter_class=HelpFormatter,
     )
     p.add_argument(

@@ -71,7 +71,7 @@ LENGTH_TOL = 1e-3
 ACO_READINGS: dict[str, dict[str, Any]] = {
     "aco-goal": {"heuristic": "goal"},
     "aco-goal-tau8": {"heuristic": "goal", "tau0": 8.0, "tau_unit": "absolute"},
-    "aco-edge": {},
+    "aco-edge": {"heuristic": "edge"},
 }
 
 #: The seeded planners of each task: label -> (registry name, overrides).

@@ -516,11 +516,11 @@ def read_scen(path: str | Path) -> list[Scenario]:
             opt = math.nan
         if not math.isfinite(opt) or opt < 0:
             raise MapError(
-                f"{p}:{no}: the optimal length must be a finite number >= 0, got"
-                f" {parts[8][:40]!r}"
+                f"{p}:{no}: the optimal length must be a finite number >= 0, got {parts[8][:40]!r}"
             )
         out.append(Scenario(b, parts[1], mw, mh, (sx, sy), (gx, gy), opt))
     return out
+
 
 # --------------------------------------------------------------------- BARN
 # BARN (shared/benchmarks/barn/README.md).
