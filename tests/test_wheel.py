@@ -35,7 +35,7 @@ SCRIPT = textwrap.dedent(
     policy = LearnedPolicy("ppo")
     print(json.dumps({
         "maps": list_maps(), "shape": list(grid.shape), "success": episode["success"],
-        "ppo": type(policy.model).__name__, "files": [str(p) for p in where],
+        "ppo": type(policy.policy).__name__, "files": [str(p) for p in where],
     }))
     """
 )
@@ -109,5 +109,5 @@ def test_wheel_installs_and_runs_outside_the_repository(tmp_path: Path) -> None:
     assert "paper_50x50" in out["maps"] and "aco_classic_20x20" in out["maps"]
     assert out["shape"] == [20, 20]
     assert out["success"] is True
-    assert out["ppo"] == "PPO"
+    assert out["ppo"] == "ActorCriticPolicy"  # the shipped safe model rebuilt from the wheel
     assert all(str(env_dir) in f for f in out["files"])
