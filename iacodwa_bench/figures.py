@@ -22,7 +22,7 @@ from iacodwa_bench.rollout import rollout
 from iacodwa_gym.maps import OccupancyGrid
 from iacodwa_gym.metrics import path_length
 from iacodwa_gym.registration import ENV_ID
-from planners.policies import make_policy
+from planners.policies import ORIGIN, make_policy
 
 COLOURS = (
     "tab:red",
@@ -117,7 +117,9 @@ def plot_episodes(
     draw_grid(ax, grid)
     for colour, ep in zip(COLOURS, episodes):
         name = ep["policy"]
-        label = f"{name} ({ep['reason']}, {ep['path_length']:.1f} m, {plural(ep['turns'], 'turn')})"
+        whose = ORIGIN.get(name)
+        name = f"{name} ({whose})" if whose else name
+        label = f"{name}: {ep['reason']}, {ep['path_length']:.1f} m, {plural(ep['turns'], 'turn')}"
         gp = np.asarray(ep.get("global_path") or np.zeros((0, 2)))
         if len(gp):
             ax.plot(

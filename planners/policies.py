@@ -16,7 +16,15 @@ from planners.fusion import make_fusion_policy
 from planners.learned import LearnedPolicy
 from planners.policy import Policy, PolicyFeed, RandomPolicy
 
-__all__ = ["DESCRIPTIONS", "POLICIES", "Policy", "PolicyFeed", "RandomPolicy", "make_policy"]
+__all__ = [
+    "DESCRIPTIONS",
+    "ORIGIN",
+    "POLICIES",
+    "Policy",
+    "PolicyFeed",
+    "RandomPolicy",
+    "make_policy",
+]
 
 
 def _fusion(name: str) -> Callable[..., Policy]:
@@ -48,17 +56,15 @@ POLICIES: dict[str, Callable[..., Policy]] = {
 
 DESCRIPTIONS: dict[str, str] = {
     "random": "uniform random actions",
-    "dwa": "the article's traditional DWA (Eq. 23) straight to the goal, no global path",
-    "idwa": "the article's improved DWA (Eq. 26) straight to the goal, no global path",
+    "dwa": "the article's traditional DWA (Eq. 23), straight to the goal",
+    "idwa": "the article's improved DWA (Eq. 26), straight to the goal",
     "iacodwa": "the article's IACO-DWA as published: IACO's key nodes tracked by the IDWA",
-    "iacodwa-plus": "ours: the article's IACO-DWA with our refinements (taut IACO path, "
-    "route clearance, switching by sight, adaptive horizon, corner speed, ...)",
-    "acodwa": "stand-in for the article's [35]: traditional ACO + traditional DWA "
-    "with [35]'s weights",
+    "iacodwa-plus": "ours: the article's IACO-DWA with our refinements (docs/DWA.md)",
+    "acodwa": "stand-in for the article's [35]: traditional ACO + DWA, [35]'s weights",
     "astar-dwa": "ours: A* + key nodes, tracked by the IDWA with our refinements",
     "theta-dwa": "ours: Theta*, tracked by the IDWA with our refinements",
-    "ppo": "ours: a PPO model trained here (--model, default the shipped planners/models/ppo)",
-    "sac": "ours: a SAC model trained here (--model, default the shipped planners/models/sac)",
+    "ppo": "ours: a PPO model (--model; default: the shipped planners/models/ppo)",
+    "sac": "ours: a SAC model (--model; default: the shipped planners/models/sac)",
 }
 
 
@@ -66,3 +72,18 @@ def make_policy(name: str, **kwargs: Any) -> Policy:
     """A policy by registry name; an unknown name lists the valid ones."""
     reject_unknown("make_policy", [name], POLICIES, what="policy")
     return POLICIES[name](**kwargs)
+
+
+#: Whose each policy is, for legends and tables: the article's method, ours, or a stand-in.
+ORIGIN: dict[str, str] = {
+    "random": "baseline",
+    "dwa": "article",
+    "idwa": "article",
+    "iacodwa": "article",
+    "iacodwa-plus": "ours",
+    "acodwa": "stand-in for [35]",
+    "astar-dwa": "ours",
+    "theta-dwa": "ours",
+    "ppo": "ours",
+    "sac": "ours",
+}

@@ -46,3 +46,15 @@ def test_registry_builds_policies_and_names_typos():
     assert isinstance(make_policy("random", seed=0), Policy)
     with pytest.raises(ConfigError, match="did you mean 'iacodwa'"):
         make_policy("iacodwaa")
+
+
+def test_every_policy_says_whose_it_is():
+    from planners.policies import DESCRIPTIONS, ORIGIN, POLICIES
+
+    assert set(ORIGIN) == set(POLICIES) == set(DESCRIPTIONS)
+    assert ORIGIN["iacodwa"] == "article" and ORIGIN["iacodwa-plus"] == "ours"
+    for name, text in DESCRIPTIONS.items():
+        if ORIGIN[name] == "ours":
+            assert text.startswith("ours"), name
+        if ORIGIN[name] == "article":
+            assert text.startswith("the article's"), name

@@ -43,7 +43,7 @@ from iacodwa_bench.progress import add_progress_option
 from iacodwa_bench.summary import summarise
 from iacodwa_gym.maps.generators import GENERATOR_FAMILIES
 from iacodwa_gym.registration import ENV_ID
-from planners.policies import POLICIES, make_policy
+from planners.policies import DESCRIPTIONS, POLICIES, make_policy
 
 DEFAULT_POLICIES = ["iacodwa", "iacodwa-plus", "dwa"]
 DEFAULT_MAP = "paper_50x50"
@@ -58,7 +58,9 @@ def build_parser() -> argparse.ArgumentParser:
         + "\n\nOutputs (docs/RELIABILITY.md): every path is checked before the first episode;"
         "\nan existing --json/--csv/--plot/--video is not overwritten without --force; each"
         "\nepisode is appended to the journal (--jsonl, default <json or csv>.episodes.jsonl)"
-        "\nas it finishes, and the same command resumes from it after a crash or Ctrl-C.",
+        "\nas it finishes, and the same command resumes from it after a crash or Ctrl-C."
+        + "\n\npolicies:\n"
+        + "\n".join(f"  {name:<13} {DESCRIPTIONS[name]}" for name in POLICIES),
     )
     p.add_argument(
         "--policy",
@@ -130,7 +132,7 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     parser = build_parser()
     args = parser.parse_args(join_points(argv))
-    plain_run = len(argv) == 0
+    plain_run = all(a == "--no-progress" for a in argv)  # the quick start's command
     policies = args.policy or DEFAULT_POLICIES
     if args.plot is None and plain_run:
         args.plot = DEFAULT_PLOT

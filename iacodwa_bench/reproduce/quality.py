@@ -31,6 +31,8 @@ BARN_VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {
     f"{name}, switch_needs_sight": (name, {"switch_needs_sight": True})
     for name in ("acodwa", "iacodwa-plus")
 }
+#: The BARN challenge's test set: worlds 0, 6, ..., 294 (the release holds all 300).
+BARN_TEST_SET: tuple[int, ...] = tuple(range(0, 300, 6))
 BARN_CHALLENGE_SPEED = 2.0  # m/s, the speed the challenge's score uses for its robot
 
 MOVINGAI_MAPF = (
@@ -279,7 +281,8 @@ def barn_quality(cfg: ReproConfig) -> dict[str, Any]:
     folder = cfg.shared_dir / "benchmarks" / "barn"
     if not (folder / "grid_files").is_dir():
         return {"skipped": f"BARN data not found at {folder} (pass --shared DIR)"}
-    ids = sorted(int(p.stem.split("_")[1]) for p in (folder / "grid_files").glob("grid_*.npy"))
+    present = {int(p.stem.split("_")[1]) for p in (folder / "grid_files").glob("grid_*.npy")}
+    ids = [i for i in BARN_TEST_SET if i in present]
     if cfg.quick:
         ids, policies = ids[:2], ("dwa", "iacodwa", "iacodwa-plus")
     else:
