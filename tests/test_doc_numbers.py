@@ -24,6 +24,14 @@ _TABLE_ROW = re.compile(r"^\|.*\|\s*$", re.MULTILINE)
 _NUMBER = re.compile(r"(?<![\w.])[-+]?(\d+\.\d+)(?![\w.]*\d)")
 
 
+# Parameters quoted in the prose that are inputs, not results (each with its reason); keep short.
+PARAMETERS = {
+    "4.425": "BARN world frame: x = 0.15 r - 4.425 of cell row r (the challenge's dataset)",
+    "5.175": "BARN world frame: y = 0.15 c + 5.175 of cell column c (the challenge's dataset)",
+    "0.35": "the article's Table 2: Eq. (24)'s safety distance R = 0.35 m",
+}
+
+
 def _article_numbers() -> set[str]:
     values: list[float] = []
     for claims in PAPER_CLAIMS.values():
@@ -65,7 +73,7 @@ def test_the_number_pattern_finds_quoted_figures() -> None:
 
 @pytest.mark.parametrize("doc", DOCS)
 def test_every_decimal_in_the_prose_comes_from_a_generated_table(doc: str) -> None:
-    known = _generated_numbers(_generated_text()) | _article_numbers()
+    known = _generated_numbers(_generated_text()) | _article_numbers() | set(PARAMETERS)
     prose = _prose((ROOT / doc).read_text())
     stale = sorted({m.group(1) for m in _NUMBER.finditer(prose)} - known)
     assert not stale, f"{doc}: numbers in the prose that no generated table holds: {stale}"

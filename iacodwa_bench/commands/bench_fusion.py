@@ -42,7 +42,11 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--tables", action="store_true", help="the full quality tables")
     p.add_argument("--seeds", type=int, default=3, help="episodes per shipped map")
     p.add_argument("--generated", type=int, default=10, help="maps per generator family")
-    p.add_argument("--policy", action="append", help="policies (repeatable; none given: all five)")
+    p.add_argument(
+        "--policy",
+        action="append",
+        help=f"policies (repeatable; none given: {', '.join(POLICIES)})",
+    )
     p.add_argument(
         "--map", action="append", help="shipped maps / families (repeatable; none given: all)"
     )

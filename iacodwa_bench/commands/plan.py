@@ -115,6 +115,18 @@ def _load(spec: str) -> Any:
     return load_map(spec)
 
 
+
+def _failed_runs_and_outputs(report: dict[str, Any], grid: Any, args: argparse.Namespace) -> None:
+    """Print the runs that found no path, then write the ``--json`` and ``--plot`` outputs."""
+    for r in report["runs"]:
+        if r["status"] != "found":
+            print(f"seed {r['seed']}: {r['status']}: {r['message']}")
+    if args.json:
+        atomic_write_text(args.json, strict_json(report, indent=1) + "\n")
+    if args.plot:
+        with atomic_path(args.plot) as tmp:
+            plot_report(grid, report, tmp)
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit status."""
     parser = build_parser()
@@ -166,14 +178,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     print(format_table(args.planner, report["summary"]))
     print(f"warm-up (numba JIT compilation, not in the times): {compile_s:.3f} s")
-    for r in report["runs"]:
-        if r["status"] != "found":
-            print(f"seed {r['seed']}: {r['status']}: {r['message']}")
-    if args.json:
-        atomic_write_text(args.json, strict_json(report, indent=1) + "\n")
-    if args.plot:
-        with atomic_path(args.plot) as tmp:
-            plot_report(grid, report, tmp)
+    _failed_runs_and_outputs(report, grid, args)
     invalid = [r for r in report["runs"] if r["status"] == "invalid query"]
     if invalid:  # a start or goal outside the map or blocked: bad input, not "no path"
         print(f"plan.py: error: {invalid[0]['message']}", file=sys.stderr)
@@ -266,12 +271,5 @@ def _main_scen_line(args: argparse.Namespace, params: dict[str, Any], sc: Any) -
         report["ratio"] = ratio
         note = f" ({ANY_ANGLE_NOTE})" if ratio < 1.0 - 1e-6 else ""
         print(f"best length / the file's optimum {sc.optimal_length:.4f}: ratio {ratio:.3f}{note}")
-    for r in report["runs"]:
-        if r["status"] != "found":
-            print(f"seed {r['seed']}: {r['status']}: {r['message']}")
-    if args.json:
-        atomic_write_text(args.json, strict_json(report, indent=1) + "\n")
-    if args.plot:
-        with atomic_path(args.plot) as tmp:
-            plot_report(grid, report, tmp)
+    _failed_runs_and_outputs(report, grid, args)
     return 0 if report["summary"]["found"] == report["summary"]["runs"] else 1
