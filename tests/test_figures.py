@@ -82,7 +82,10 @@ def test_episode_figure_legend_is_outside_the_map_and_names_every_element(tmp_pa
     (fig,) = kept
     _assert_legends_off_the_maps(fig)
     texts = _legend_texts(fig.axes[0])
-    assert "iacodwa: global path" in texts and "iacodwa: key nodes" in texts
+    # every element, and whose the policy is (the article's method here)
+    assert "iacodwa (article): global path" in texts
+    assert "iacodwa (article): key nodes" in texts
+    assert any(t.startswith("iacodwa (article): timeout") for t in texts)
     assert {"start", "goal"} <= set(texts)
     assert fig.axes[0].get_title() == "aco_classic_20x20, seed 0"
 
