@@ -447,18 +447,14 @@ class IndoorAGVEnv(gym.Env):
         Only a numeric array or sequence of shape (2,) is an action: a string (``"12"``), a
         mapping or a nested sequence is refused, naming the action space.
         """
-        bad = ValueError(
-            f"{ENV_ID}: action must be two numbers: a numeric array or sequence of shape (2,)"
-            f" in the action space {self.action_space}, got {action!r:.80}"
-        )
         if isinstance(action, (str, bytes, Mapping)):
-            raise bad
+            raise self._bad_action(action)
         try:
             arr = np.asarray(action)
         except (TypeError, ValueError) as err:
-            raise bad from err
+            raise self._bad_action(action) from err
         if arr.shape != (2,) or arr.dtype.kind not in "iuf":
-            raise bad
+            raise self._bad_action(action)
         a0 = float(arr[0])
         a1 = float(arr[1])
         if not (math.isfinite(a0) and math.isfinite(a1)):
@@ -466,6 +462,13 @@ class IndoorAGVEnv(gym.Env):
                 f"{ENV_ID}: action must be two finite numbers (no NaN/inf), got {action!r}"
             )
         return a0, a1
+
+    def _bad_action(self, action: Any) -> ValueError:
+        # Built only on failure: formatting the space and the action costs more than a step.
+        return ValueError(
+            f"{ENV_ID}: action must be two numbers: a numeric array or sequence of shape (2,)"
+            f" in the action space {self.action_space}, got {action!r:.80}"
+        )
 
     def _simulate(self, v_cmd: float, w_cmd: float) -> tuple[tuple[float, float, float], bool]:
         """One control period: Eq. (20), wheel slip, the physics sub-steps; the new pose and
