@@ -10,16 +10,14 @@ disc, turns and simulated time over the successful episodes.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any
 
-import gymnasium as gym
-
-from iacodwa_bench.bench_fusion import SHIPPED, play, references, with_ratios
-from iacodwa_bench.evaluation import parallel_map
+from iacodwa_bench.bench_fusion import SHIPPED, scored
+from iacodwa_bench.runner import RunOptions
 from iacodwa_bench.summary import markdown_table, stats
 from iacodwa_gym.maps.generators import GENERATOR_FAMILIES
-from iacodwa_gym.registration import ENV_ID
 from planners.fusion import ARTICLE_IACODWA, PRESETS, REFINEMENTS, FusionConfig, refined, unrefined
 
 ARTICLE = "iacodwa"
@@ -48,35 +46,37 @@ def cases(seeds: int, generated: int) -> list[tuple[str, str, dict[str, Any], in
     return out
 
 
-def _references(case: tuple[str, str, dict[str, Any], int]) -> dict[str, Any]:
-    """The exact references of a case, planned on the map and task ``reset`` returns."""
-    _, _, env_kwargs, seed = case
-    env = gym.make(ENV_ID, **env_kwargs)
-    try:
-        _, info = env.reset(seed=seed)
-        return references(info["grid"], info["start"], info["goal"], info["robot"].radius)
-    finally:
-        env.close()
+def variant_runs() -> dict[str, tuple[str, dict[str, Any]]]:
+    """Variant name -> (the preset it starts from, its ``FusionConfig`` overrides): how
+    :func:`variants` are played, as episode specs of the registry's policies."""
+    out = {}
+    for name, config in variants().items():
+        base = PLUS if name.startswith(PLUS) else ARTICLE
+        preset = PRESETS[base]
+        out[name] = (
+            base,
+            {
+                f.name: getattr(config, f.name)
+                for f in dataclasses.fields(FusionConfig)
+                if getattr(config, f.name) != getattr(preset, f.name)
+            },
+        )
+    return out
 
 
-def _episode(item: tuple[str, FusionConfig, tuple[str, str, dict[str, Any], int]]):
-    name, config, (group, label, env_kwargs, seed) = item
-    ep = play(config, env_kwargs, seed, reference=False)
-    ep.update(variant=name, group=group, map=label)
-    return ep
-
-
-def run(
-    seeds: int = 2, generated: int = 2, workers: int = 1, progress: bool = False
-) -> dict[str, Any]:
-    """Every variant on every case; the episodes and a summary per (variant, group)."""
+def run(seeds: int = 2, generated: int = 2, opts: RunOptions | None = None) -> dict[str, Any]:
+    """Every variant on every case, through the runner with ``opts`` (default: one process,
+    nothing stored); the episodes and a summary per (variant, group)."""
     all_cases = cases(seeds, generated)
-    refs = parallel_map(_references, all_cases, workers, progress, desc="references")
-    by_case = {(c[1], c[3]): r for c, r in zip(all_cases, refs)}
-    items = [(name, cfg, case) for name, cfg in variants().items() for case in all_cases]
-    episodes = parallel_map(_episode, items, workers, progress, desc="ablation episodes")
-    for ep in episodes:
-        with_ratios(ep, by_case[(ep["map"], ep["seed"])])
+    runs = variant_runs()
+    episodes = scored(
+        [(label, env, seed) for _, label, env, seed in all_cases],
+        list(runs.values()),
+        opts or RunOptions(),
+    )
+    names = list(runs)
+    for i, ep in enumerate(episodes):
+        ep.update(variant=names[i % len(names)], group=all_cases[i // len(names)][0])
     table = {
         name: {
             group: summarise_variant(
@@ -84,7 +84,7 @@ def run(
             )
             for group in ("shipped", "generated")
         }
-        for name in variants()
+        for name in runs
     }
     return {"seeds": seeds, "generated": generated, "table": table, "episodes": episodes}
 

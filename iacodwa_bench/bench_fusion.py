@@ -30,8 +30,9 @@ import gymnasium as gym
 import numpy as np
 
 import iacodwa_gym  # noqa: F401  (registers the env)
-from iacodwa_bench.progress import Progress
+from iacodwa_bench.evaluation import EpisodeSpec
 from iacodwa_bench.rollout import rollout
+from iacodwa_bench.runner import RunOptions
 from iacodwa_bench.summary import stats
 from iacodwa_gym.maps.generators import GENERATOR_FAMILIES
 from iacodwa_gym.registration import ENV_ID
@@ -168,6 +169,60 @@ def summarise_quality(episodes: list[dict[str, Any]]) -> dict[str, Any]:
     }
 
 
+#: The kinds of the rows :func:`quality` and the ablation store (part of their keys).
+EPISODE_KIND = "fusion-episode"
+REFERENCE_KIND = "fusion-references"
+
+
+def episode_row(spec: EpisodeSpec) -> dict[str, Any]:
+    """One episode of ``spec`` as :func:`play` scores it, without references (the runner's
+    episode function; :func:`reference_row` plans them once per task)."""
+    return play(spec.policy, dict(spec.env_kwargs), spec.seed, dict(spec.policy_kwargs), False)
+
+
+def reference_row(spec: EpisodeSpec) -> dict[str, Any]:
+    """The exact references of the task ``reset(seed)`` draws for ``spec.env_kwargs``
+    (the runner's episode function for the rows of kind :data:`REFERENCE_KIND`)."""
+    env = gym.make(ENV_ID, **spec.env_kwargs)
+    try:
+        _, info = env.reset(seed=spec.seed)
+        refs = references(info["grid"], info["start"], info["goal"], info["robot"].radius)
+        return {"policy": spec.policy, "seed": spec.seed, **refs}
+    finally:
+        env.close()
+
+
+def scored(
+    cases: list[tuple[str, dict[str, Any], int]],
+    runs: list[tuple[str, dict[str, Any]]],
+    opts: RunOptions,
+) -> list[dict[str, Any]]:
+    """Every run on every case through the runner, with its length ratios.
+
+    Args:
+        cases: (label, env keywords, seed) of each task.
+        runs: (policy name, policy keywords) of each run.
+        opts: where the episodes run and are stored.
+
+    Returns:
+        per case, per run: the episode of :func:`episode_row` with the ratios of
+        :func:`with_ratios` and ``map`` = the case's label.
+    """
+    refs = opts.play(
+        [EpisodeSpec("references", seed, env) for _, env, seed in cases],
+        episode_fn=reference_row,
+        kind=REFERENCE_KIND,
+    )
+    specs = [EpisodeSpec(p, seed, env, kw) for _, env, seed in cases for p, kw in runs]
+    episodes = opts.play(specs, episode_fn=episode_row, kind=EPISODE_KIND)
+    keys = ("reference_length", "reference", "body_reference_length")
+    out = []
+    for i, ep in enumerate(episodes):
+        j = i // len(runs)
+        out.append({**with_ratios(ep, {k: refs[j][k] for k in keys}), "map": cases[j][0]})
+    return out
+
+
 def quality(
     policies: tuple[str, ...] = POLICIES,
     maps: tuple[str, ...] = SHIPPED,
@@ -175,33 +230,17 @@ def quality(
     families: tuple[str, ...] = GENERATOR_FAMILIES,
     generated: int = 10,
     robot: str = "qbot2e",
-    progress: bool = False,
+    opts: RunOptions | None = None,
 ) -> dict[str, Any]:
-    """Per (map or family, policy): a summary; plus every episode. With ``progress``, the
-    episodes are counted on stderr (a bar on a terminal, else a line every few episodes)."""
+    """Per (map or family, policy): a summary; plus every episode, played through the runner
+    with ``opts`` (default: one process, nothing stored)."""
     cases: list[tuple[str, dict[str, Any], int]] = []
     for name in maps:
         cases += [(name, {"map": name, "robot": robot}, s) for s in range(seeds)]
     for fam in families:
         # Seeds 1000+: maps none of the tests use.
         cases += [(fam, {"map": fam, "robot": robot}, 1000 + s) for s in range(generated)]
-    episodes: list[dict[str, Any]] = []
-    refs: dict[tuple[str, int], dict[str, Any]] = {}
-    keys = ("reference_length", "reference", "body_reference_length")
-    bar = Progress(len(cases) * len(policies), "episodes", enabled=progress)
-    for label, kwargs, seed in cases:
-        for pol in policies:
-            ep = play(pol, kwargs, seed, reference=(label, seed) not in refs)
-            if (label, seed) in refs:
-                with_ratios(ep, refs[(label, seed)])
-            refs[(label, seed)] = {k: ep[k] for k in keys}
-            ep["map"] = label
-            episodes.append(ep)
-            bar.update(
-                note=f"{label} seed {seed} {pol}: {ep['reason']} {ep['path_length']:.2f} m"
-                f" x{ep['length_ratio']:.3f} (body x{ep['body_length_ratio']:.3f})"
-            )
-    bar.close()
+    episodes = scored(cases, [(p, {}) for p in policies], opts or RunOptions())
     table: dict[str, dict[str, Any]] = {}
     for label in list(maps) + list(families):
         table[label] = {
@@ -267,9 +306,9 @@ def speed(repeats: int = 3) -> dict[str, Any]:
     }
 
 
-def run(quick: bool = False, progress: bool = False) -> dict[str, Any]:
-    """Speed of a paper_50x50 episode, and quality on the two article-style maps (with
-    ``progress``, the quality episodes are counted on stderr)."""
+def run(quick: bool = False, opts: RunOptions | None = None) -> dict[str, Any]:
+    """Speed of a paper_50x50 episode (in this process: a timing), and quality on the two
+    article-style maps (through the runner with ``opts``)."""
     out: dict[str, Any] = {"episode_paper_50x50": speed(1 if quick else 3)}
     q = quality(
         ("iacodwa", "iacodwa-plus", "acodwa"),
@@ -277,7 +316,7 @@ def run(quick: bool = False, progress: bool = False) -> dict[str, Any]:
         seeds=1 if quick else 3,
         families=(),
         generated=0,
-        progress=progress,
+        opts=opts,
     )
     out["quality"] = q["table"]
     return out

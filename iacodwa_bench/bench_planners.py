@@ -14,14 +14,16 @@ scenario file in ``../shared/benchmarks/movingai`` (100 evenly spaced lines per 
 
 from __future__ import annotations
 
+import math
 import time
-from concurrent.futures import ProcessPoolExecutor
+from functools import cache
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from iacodwa_bench.progress import Progress
+from iacodwa_bench.evaluation import EpisodeSpec
+from iacodwa_bench.runner import RunOptions
 from iacodwa_bench.summary import stats
 from iacodwa_gym.maps import OccupancyGrid, load_map
 from iacodwa_gym.maps.io import read_scen
@@ -59,9 +61,50 @@ def _reduction(base: float, new: float) -> float:
     return float((base - new) / base) if base else 0.0
 
 
-def bench_map(name: str, seeds: int, corner_cutting: bool) -> dict[str, Any]:
+#: The kinds of this benchmark's rows in a results store (part of their keys).
+PLAN_KIND = "plan"
+MOVINGAI_KIND = "movingai-check"
+
+
+@cache
+def _warmed_up(planner: str, name: str, corner_cutting: bool) -> bool:
+    """Plan once (seed 0) in this process, so that no timed run pays the compilation."""
+    grid = load_map(name)
+    make_planner(planner, seed=0, corner_cutting=corner_cutting).plan(
+        grid, grid.meta.start, grid.meta.goal
+    )
+    return True
+
+
+def plan_row(spec: EpisodeSpec) -> dict[str, Any]:
+    """One seeded run of the planner ``spec.policy`` on the shipped map ``spec.env_kwargs
+    ["map"]`` (its start and goal), after a warm-up in this process: the runner's episode
+    function for the rows of kind :data:`PLAN_KIND`."""
+    grid = _grid(spec.env_kwargs["map"])  # the worker gives a named map loaded once
+    cc = bool(spec.policy_kwargs["corner_cutting"])
+    _warmed_up(spec.policy, grid.meta.name, cc)
+    planner = make_planner(spec.policy, seed=spec.seed, corner_cutting=cc)
+    r = planner.plan(grid, grid.meta.start, grid.meta.goal)
+    return {
+        "policy": spec.policy,
+        "seed": spec.seed,
+        "found": bool(r.found),
+        "length": float(r.length),
+        "grid_length": float(r.history[-1]) if r.found else math.nan,
+        "turns": int(r.turns),
+        "iterations_to_best": int(r.iterations_to_best),
+        "grid_iterations_to_best": _grid_convergence(r.history) if r.found else -1,
+        "time_s": float(r.time_s),
+        "collision_free": bool(r.found and collision_free(grid, r.path, cc)),
+    }
+
+
+def bench_map(
+    name: str, seeds: int, corner_cutting: bool, opts: RunOptions | None = None
+) -> dict[str, Any]:
     """Every reference and every ant colony on the shipped map ``name`` (its start and goal):
-    lengths, turns, times, collision checks, comparisons and targets."""
+    lengths, turns, times, collision checks, comparisons and targets. The colonies' seeded
+    runs go through the runner with ``opts`` (default: this process, nothing stored)."""
     grid = load_map(name)
     start, goal = grid.meta.start, grid.meta.goal
     out: dict[str, Any] = {
@@ -89,36 +132,37 @@ def bench_map(name: str, seeds: int, corner_cutting: bool) -> dict[str, Any]:
     # The fewest turns a corner-bending path within the mean-length target (5 %) can have.
     out["fewest_turns_within_5pct"] = min(k for k, v in front.items() if v <= 1.05 * exact)
     out["fewest_bends"] = fewest_bends(grid, start, goal, corner_cutting)
+    specs = [
+        EpisodeSpec(planner, s, {"map": name}, {"corner_cutting": corner_cutting})
+        for planner in COLONIES
+        for s in range(seeds)
+    ]
+    rows = (opts or RunOptions()).play(specs, episode_fn=plan_row, kind=PLAN_KIND)
     colonies: dict[str, Any] = {}
-    for planner in COLONIES:
-        make_planner(planner, seed=0, corner_cutting=corner_cutting).plan(grid, start, goal)
-        runs = [
-            make_planner(planner, seed=s, corner_cutting=corner_cutting).plan(grid, start, goal)
-            for s in range(seeds)
-        ]
-        found = [r for r in runs if r.found]
-        lengths = [r.length for r in found]
+    for i, planner in enumerate(COLONIES):
+        found = [r for r in rows[i * seeds : (i + 1) * seeds] if r["found"]]
+        lengths = [r["length"] for r in found]
         colonies[planner] = {
             "found": len(found),
             "length": stats(lengths),
-            "grid_length": stats([r.history[-1] for r in found]),
-            "turns": stats([r.turns for r in found]),
-            "iterations_to_best": stats([r.iterations_to_best for r in found]),
+            "grid_length": stats([r["grid_length"] for r in found]),
+            "turns": stats([r["turns"] for r in found]),
+            "iterations_to_best": stats([r["iterations_to_best"] for r in found]),
             # The first iteration whose best-so-far grid length equals the final one (the
             # colony's own convergence; iterations_to_best is that of the returned path).
-            "grid_iterations_to_best": stats([_grid_convergence(r.history) for r in found]),
+            "grid_iterations_to_best": stats([r["grid_iterations_to_best"] for r in found]),
             "time_s": {
-                **stats([r.time_s for r in found]),
-                "median": float(np.median([r.time_s for r in found])),
+                **stats([r["time_s"] for r in found]),
+                "median": float(np.median([r["time_s"] for r in found])),
             },
             "length_over_exact": {
                 "best": min(lengths) / exact - 1,
                 "mean": float(np.mean(lengths)) / exact - 1,
             },
-            "runs_with_no_more_turns_than_theta": int(sum(r.turns <= theta_turns for r in found)),
-            "collision_free_runs": (
-                free := sum(collision_free(grid, r.path, corner_cutting) for r in found)
+            "runs_with_no_more_turns_than_theta": int(
+                sum(r["turns"] <= theta_turns for r in found)
             ),
+            "collision_free_runs": (free := sum(r["collision_free"] for r in found)),
             "all_collision_free": free == len(found),
         }
     out["planners"] = colonies
@@ -198,10 +242,14 @@ def scenario_files() -> list[tuple[Path, Path]]:
     return pairs
 
 
-def check_scenarios(map_path: Path, scen_path: Path, lines: int) -> dict[str, Any]:
+def _grid(m: OccupancyGrid | str | Path) -> OccupancyGrid:
+    return m if isinstance(m, OccupancyGrid) else load_map(m)
+
+
+def check_scenarios(map_path: OccupancyGrid | Path, scen_path: Path, lines: int) -> dict[str, Any]:
     """A* against a scenario file's optimal lengths, and Theta* against A*, on ``lines`` evenly
-    spaced lines of the file (0: every line)."""
-    grid = load_map(map_path)
+    spaced lines of the file (0: every line); the map as its file or already loaded."""
+    grid = _grid(map_path)
     scen = read_scen(scen_path)
     sample = scen if lines <= 0 else scen[:: max(1, len(scen) // lines)][:lines]
     astar, theta = make_planner("astar"), make_planner("theta")
@@ -235,23 +283,23 @@ def check_scenarios(map_path: Path, scen_path: Path, lines: int) -> dict[str, An
     }
 
 
-def bench_movingai(lines_per_map: int, workers: int = 1, progress: bool = False) -> dict[str, Any]:
-    """:func:`check_scenarios` on every scenario file of the shared Moving AI data (with
-    ``progress``, one count per file on stderr)."""
+def scenario_row(spec: EpisodeSpec) -> dict[str, Any]:
+    """:func:`check_scenarios` of ``spec.env_kwargs`` (``map``, ``scenarios``, ``lines``):
+    the runner's episode function for the rows of kind :data:`MOVINGAI_KIND`."""
+    kw = spec.env_kwargs
+    return check_scenarios(kw["map"], Path(kw["scenarios"]), int(kw["lines"]))
+
+
+def bench_movingai(lines_per_map: int, opts: RunOptions | None = None) -> dict[str, Any]:
+    """:func:`check_scenarios` on every scenario file of the shared Moving AI data, one row
+    per file through the runner with ``opts`` (default: this process, nothing stored)."""
     if not SHARED.is_dir():
         return {"skipped": f"{SHARED} not present"}
-    jobs = [(m, s, lines_per_map) for m, s in scenario_files()]
-    results = []
-    with Progress(len(jobs), "movingai scenario files", enabled=progress) as bar:
-        if workers > 1:
-            with ProcessPoolExecutor(workers) as pool:
-                for r in pool.map(check_scenarios, *zip(*jobs, strict=True)):
-                    results.append(r)
-                    bar.update(note=Path(r["scenario_file"]).name)
-        else:
-            for job in jobs:
-                results.append(check_scenarios(*job))
-                bar.update(note=job[1].name)
+    specs = [
+        EpisodeSpec("astar+theta", 0, {"map": str(m), "scenarios": str(s), "lines": lines_per_map})
+        for m, s in scenario_files()
+    ]
+    results = (opts or RunOptions()).play(specs, episode_fn=scenario_row, kind=MOVINGAI_KIND)
     out: dict[str, Any] = {
         Path(r["scenario_file"]).name.removesuffix(".scen").removesuffix(".map"): r for r in results
     }
@@ -264,19 +312,15 @@ def bench_movingai(lines_per_map: int, workers: int = 1, progress: bool = False)
 def run(
     quick: bool = False,
     movingai_lines: int = MOVINGAI_LINES,
-    workers: int = 1,
-    progress: bool = False,
+    opts: RunOptions | None = None,
 ) -> dict[str, Any]:
     """All figures as a JSON-ready dict (``quick``: 3 seeds, no corner cutting, 5 lines per
-    scenario file; ``movingai_lines`` 0: every line; ``progress``: counts on stderr)."""
+    scenario file; ``movingai_lines`` 0: every line), the runs through the runner with
+    ``opts`` (``workers``, ``store``, ...; default: this process, nothing stored)."""
     seeds = 3 if quick else 20
     t0 = time.perf_counter()
-    maps = []
     settings = [(cc, name) for cc in ((False,) if quick else (False, True)) for name in MAPS]
-    with Progress(len(settings), "planner maps", enabled=progress, every=1) as bar:
-        for cc, name in settings:
-            maps.append(bench_map(name, seeds, cc))
-            bar.update(note=f"{name}, corner cutting {'on' if cc else 'off'}")
+    maps = [bench_map(name, seeds, cc, opts) for cc, name in settings]
     summary = [
         f"{m['map']} cc={m['corner_cutting']} {p} {k}: {v['measured']:.4g} (target {v['target']})"
         f" {'PASS' if v['pass'] else 'FAIL'}"
@@ -289,7 +333,7 @@ def run(
     return {
         "targets_summary": summary,
         "maps": maps,
-        "movingai": bench_movingai(5 if quick else movingai_lines, workers, progress),
+        "movingai": bench_movingai(5 if quick else movingai_lines, opts),
         "wall_time_s": time.perf_counter() - t0,
         "note": "lengths in metres; 'best'/'worst' are the min/max over seeded runs;"
         " reductions are (aco - iaco) / aco",

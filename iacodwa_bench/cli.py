@@ -5,7 +5,9 @@ from __future__ import annotations
 import argparse
 import math
 import re
+import sys
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 import yaml
@@ -139,3 +141,71 @@ def check_workers(workers: int, jobs: int) -> int:
             f" ({limit})"
         )
     return max(1, min(workers, jobs))
+
+
+def add_run_options(parser: argparse.ArgumentParser, workers: int = 1) -> None:
+    """Add the runner's options (``--workers``, ``--store``, ``--from-store``, ``--backend``,
+    ``--address``) to a command that plays episodes; :func:`run_options` reads them."""
+    from iacodwa_bench.runner import BACKENDS
+
+    parser.add_argument(
+        "--workers", type=positive_int, default=workers, help=f"processes (default: {workers})"
+    )
+    parser.add_argument(
+        "--store",
+        type=Path,
+        help="results store (SQLite): each episode stored as it finishes, stored ones read"
+        " back, so a rerun resumes (docs/BENCHMARKS.md, 'The results store')",
+    )
+    parser.add_argument(
+        "--from-store",
+        action="store_true",
+        help="play nothing: every row from --store (an error naming what is missing)",
+    )
+    parser.add_argument("--backend", choices=BACKENDS, default="local", help="local or ray")
+    parser.add_argument("--address", help="ray: the cluster to join (default: a local Ray)")
+
+
+def run_options(
+    parser: argparse.ArgumentParser,
+    args: argparse.Namespace,
+    progress: bool,
+    argv: Sequence[str] | None,
+) -> Any:
+    """The :class:`~iacodwa_bench.runner.RunOptions` of :func:`add_run_options`'s arguments,
+    labelled with the command line (``parser.prog`` and ``argv``, None: ``sys.argv``); a bad
+    combination is ``parser.error`` (exit status 2) naming the option."""
+    import shlex
+
+    from iacodwa_bench.runner import RunOptions
+
+    label = shlex.join([parser.prog, *(sys.argv[1:] if argv is None else argv)])
+    if args.from_store and args.store is not None and not args.store.is_file():
+        parser.error(f"--from-store: --store {args.store}: no such file")
+    try:
+        return RunOptions(
+            store=args.store,
+            backend=args.backend,
+            address=args.address,
+            workers=args.workers,
+            progress=progress,
+            from_store=args.from_store,
+            label=label,
+        )
+    except ValueError as err:
+        parser.error(str(err))
+
+
+def run_failure(prog: str, err: Exception, store: Path | None = None) -> int:
+    """Report a run the runner stopped (``err`` one of
+    :data:`iacodwa_bench.runner.RUN_ERRORS`) on stderr; its exit status: 2 for a bad or
+    incomplete store, 1 for episodes that failed or were lost (the others are stored)."""
+    from iacodwa_bench.runner import EpisodesFailed, EpisodesLost
+
+    message = " ".join(str(err).split())
+    if isinstance(err, (EpisodesFailed, EpisodesLost)):
+        kept = f"; the finished episodes are in {store}: rerun to resume" if store else ""
+        print(f"{prog}: error: {message}{kept}", file=sys.stderr)
+        return 1
+    print(f"{prog}: error: {message}", file=sys.stderr)
+    return 2

@@ -134,30 +134,6 @@ def _play_in_worker(spec: EpisodeSpec) -> dict[str, Any]:
     return _WORKER_PLAYER.play(spec)
 
 
-def parallel_map(
-    fn: Callable[[Any], Any],
-    items: Sequence[Any],
-    workers: int,
-    progress: bool = False,
-    desc: str = "tasks",
-) -> list[Any]:
-    """``[fn(x) for x in items]``, in ``workers`` processes when > 1 (order kept); with
-    ``progress``, counted on stderr under ``desc``."""
-    with Progress(len(items), desc, enabled=progress) as bar:
-        if workers <= 1 or len(items) <= 1:
-            results = []
-            for x in items:
-                results.append(fn(x))
-                bar.update()
-            return results
-        with ProcessPoolExecutor(max_workers=min(workers, len(items))) as pool:
-            results = []
-            for r in pool.map(fn, items):
-                results.append(r)
-                bar.update()
-            return results
-
-
 class EpisodesLost(RuntimeError):
     """A worker process died (killed, out of memory): the episodes that finished are kept.
 
@@ -207,7 +183,7 @@ def evaluate(
         done[i] = episode
         if on_result is not None:
             on_result(i, episode)
-        bar.update(note=_episode_note(episode))
+        bar.update(note=_episode_note(specs[i], episode))
 
     attempts = dict.fromkeys(range(len(specs)), 0)
     failed: dict[int, str] = {}
@@ -274,8 +250,10 @@ def evaluate(
     return [done.get(i) for i in range(len(specs))]
 
 
-def _episode_note(episode: dict[str, Any]) -> str:
-    return f"{episode['policy']} seed {episode['seed']}: {episode['reason']}"
+def _episode_note(spec: EpisodeSpec, episode: dict[str, Any]) -> str:
+    """``policy seed S: reason`` (rows of other kinds than episodes may have no reason)."""
+    reason = episode.get("reason")
+    return f"{spec.policy} seed {spec.seed}" + ("" if reason is None else f": {reason}")
 
 
 _COLUMNS = (

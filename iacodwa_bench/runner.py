@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from iacodwa_bench.evaluation import EpisodesLost, EpisodeSpec, evaluate
-from iacodwa_bench.store import ResultStore, Stored, spec_key
+from iacodwa_bench.store import ResultStore, Stored, StoreError, spec_key
 from iacodwa_gym.maps import OccupancyGrid
 
 BACKENDS = ("local", "ray")
@@ -71,6 +71,71 @@ class EpisodesFailed(RuntimeError):
         self.episodes = episodes
         self.failed = failed
         self.names = names
+
+
+#: What :func:`run` raises when it stops a run (a bad store, a missing row, failed or lost
+#: episodes); :func:`iacodwa_bench.cli.run_failure` reports them.
+RUN_ERRORS: tuple[type[Exception], ...] = (
+    StoreError,
+    MissingEpisodes,
+    EpisodesFailed,
+    EpisodesLost,
+)
+
+
+@dataclass(frozen=True)
+class RunOptions:
+    """Where and how a command plays its episodes: the options every bench, sweep and
+    reproduction script takes (``--store``, ``--from-store``, ``--backend``, ``--address``,
+    ``--workers``; :func:`iacodwa_bench.cli.add_run_options`).
+
+    Attributes:
+        store: the results store's file; None: nothing stored.
+        backend: ``local`` or ``ray``.
+        address: ray: the cluster to join; None: a local Ray instance.
+        workers: local: processes (ray: ignored, one actor per CPU of the cluster).
+        progress: a bar or lines on stderr.
+        from_store: play nothing: every row from ``store``.
+        label: written with every row (the command line).
+    """
+
+    store: Path | None = None
+    backend: str = "local"
+    address: str | None = None
+    workers: int = 1
+    progress: bool = False
+    from_store: bool = False
+    label: str = ""
+
+    def __post_init__(self) -> None:
+        if self.backend not in BACKENDS:
+            raise ValueError(f"backend {self.backend!r}: unknown; valid: {', '.join(BACKENDS)}")
+        if self.address is not None and self.backend != "ray":
+            raise ValueError("address is for the ray backend (--address needs --backend ray)")
+        if self.from_store and self.store is None:
+            raise ValueError("from_store needs a store (--from-store needs --store FILE)")
+        if isinstance(self.workers, bool) or not isinstance(self.workers, int) or self.workers < 1:
+            raise ValueError(f"workers must be an integer >= 1, got {self.workers!r}")
+
+    def play(
+        self,
+        specs: Sequence[EpisodeSpec],
+        episode_fn: Callable[[EpisodeSpec], dict[str, Any]] | None = None,
+        kind: str | None = None,
+    ) -> list[dict[str, Any]]:
+        """The rows of ``specs`` through :func:`run`, in the specs' order."""
+        return run(
+            specs,
+            store=self.store,
+            backend=self.backend,
+            workers=self.workers if self.backend == "local" else None,
+            address=self.address,
+            progress=self.progress,
+            from_store=self.from_store,
+            episode_fn=episode_fn,
+            label=self.label,
+            kind=kind,
+        ).episodes
 
 
 @dataclass(frozen=True)

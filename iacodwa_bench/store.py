@@ -115,8 +115,18 @@ class StoreError(ValueError):
 
 
 # --------------------------------------------------------------------- keys
-#: The files whose bytes make the code version: everything that decides an episode's row.
-_CODE_MODULES = ("evaluation.py", "rollout.py")
+#: The harness files whose bytes make the code version: the episode loop and every function
+#: that plays a row of some kind (besides the env and planners packages).
+_CODE_MODULES = (
+    "evaluation.py",
+    "rollout.py",
+    "bench_fusion.py",
+    "bench_planners.py",
+    "closed_loop.py",
+    "sweep.py",
+    "reproduce/sec62.py",
+    "reproduce/quality.py",
+)
 #: The data files of the shipped maps and models that the version covers.
 _DATA_SUFFIXES = {".json", ".pt", ".zip", ".yaml", ".yml", ".map", ".txt", ".npy", ".pgm", ".png"}
 

@@ -86,4 +86,4 @@ def test_from_store_refuses_parts_without_episodes(tmp_path, capsys):
     store.write_text("")  # an empty file is a new SQLite database: a store once opened
     argv = ["--from-store", "--store", str(store), "--part", "table1", "--quiet"]
     assert reproduce_paper.main(argv) == 2
-    assert "play no episodes" in capsys.readouterr().err
+    assert "time code on this machine" in capsys.readouterr().err

@@ -3,6 +3,9 @@ suite of scripts/sweep_fusion.py)."""
 
 from __future__ import annotations
 
+import json
+import sqlite3
+
 import numpy as np
 import pytest
 
@@ -38,3 +41,36 @@ def test_sweep_builds_its_suite_and_rejects_bad_settings(capsys):
     with pytest.raises(SystemExit) as err:
         sweep_fusion.main(["--set", "no_equals_sign"])
     assert err.value.code == 2 and "KEY=VALUE" in capsys.readouterr().err
+
+
+def test_tables_go_through_the_store_and_rebuild_from_it(tmp_path, capsys):
+    from iacodwa_bench.commands import bench_fusion as bench_fusion_cli
+
+    store = tmp_path / "b.sqlite"
+    argv = ["--tables", "--policy", "dwa", "--map", "paper_env2_20x20", "--seeds", "2"]
+    argv += ["--store", str(store), "--no-progress"]
+    assert bench_fusion_cli.main(argv) == 0
+    played = capsys.readouterr().out
+    table = json.loads(played)["table"]["paper_env2_20x20"]["dwa"]
+    assert table["episodes"] == 2 and table["wall_mean_s"] > 0
+    with sqlite3.connect(store) as db:
+        kinds = db.execute("SELECT policy, count(*) FROM episodes GROUP BY policy").fetchall()
+    assert sorted(kinds) == [("dwa", 2), ("references", 2)]
+    assert bench_fusion_cli.main([*argv, "--from-store"]) == 0  # nothing played: equal JSON
+    assert capsys.readouterr().out == played
+    more = [*argv[:-3], "--seeds", "3", "--store", str(store), "--from-store", "--no-progress"]
+    assert bench_fusion_cli.main(more) == 2
+    assert "1 of 3 episode(s)" in capsys.readouterr().err
+
+
+def test_bench_fusion_run_options_are_checked(tmp_path, capsys):
+    from iacodwa_bench.commands import bench_fusion as bench_fusion_cli
+
+    for bad, said in (
+        (["--from-store"], "needs a store"),
+        (["--address", "auto"], "ray"),
+        (["--store", str(tmp_path / "none.sqlite"), "--from-store"], "no such file"),
+    ):
+        with pytest.raises(SystemExit) as err:
+            bench_fusion_cli.main(["--tables", *bad])
+        assert err.value.code == 2 and said in capsys.readouterr().err

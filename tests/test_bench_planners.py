@@ -34,3 +34,24 @@ def test_scenario_check_reports_a_wrong_optimum_and_reads_every_line(tmp_path):
         with pytest.raises(SystemExit) as exit_info:
             bench_cli.main(bad)
         assert exit_info.value.code == 2
+
+
+def test_colony_runs_and_scenario_checks_rebuild_from_the_store(tmp_path, monkeypatch):
+    from iacodwa_bench.runner import RunOptions, run
+
+    monkeypatch.setattr(bench, "COLONIES", ("aco", "iaco", "iaco-taut"))
+    store = tmp_path / "p.sqlite"
+    played = bench.bench_map("aco_classic_20x20", 2, False, RunOptions(store=store))
+    assert [played["planners"][p]["found"] for p in ("aco", "iaco", "iaco-taut")] == [2, 2, 2]
+    again = bench.bench_map("aco_classic_20x20", 2, False, RunOptions(store=store, from_store=True))
+    assert again["planners"] == played["planners"]  # the stored times too: nothing replayed
+    assert again["comparisons"] == played["comparisons"]
+    cells = np.zeros((3, 4), dtype=bool)
+    (tmp_path / "w.map").write_bytes(format_movingai(cells))
+    (tmp_path / "w.scen").write_text("version 1\n0\tw.map\t4\t3\t0\t0\t3\t0\t3.00000000\n")
+    kw = {"map": str(tmp_path / "w.map"), "scenarios": str(tmp_path / "w.scen"), "lines": 0}
+    spec = bench.EpisodeSpec("astar+theta", 0, kw)
+    first = run([spec], store=store, episode_fn=bench.scenario_row, kind=bench.MOVINGAI_KIND)
+    assert first.played == 1 and first.episodes[0]["astar_exact"]
+    second = run([spec], store=store, episode_fn=pytest.fail, kind=bench.MOVINGAI_KIND)
+    assert second.played == 0 and second.episodes == first.episodes

@@ -27,7 +27,7 @@ from iacodwa_bench.reproduce.report import (
     fill_docs_from_tables,
     reproduce,
 )
-from iacodwa_bench.reproduce.sec62 import DWA_VARIANTS, _dwa_run
+from iacodwa_bench.reproduce.sec62 import DWA_VARIANTS, dwa_run, dwa_spec
 from iacodwa_bench.reproduce.table1 import TABLE1_ROWS
 from iacodwa_bench.reproduce.tables34 import FUSION_ROWS
 from iacodwa_bench.summary import markdown_table, stats
@@ -51,8 +51,22 @@ def _num(text: str) -> float:
 @pytest.fixture(scope="module")
 def quick(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("repro")
-    assert reproduce_paper.main(["--quick", "--out", str(out), "--quiet"]) == 0
+    argv = ["--quick", "--out", str(out), "--quiet", "--store", str(out / "store.sqlite")]
+    assert reproduce_paper.main(argv) == 0
     return out
+
+
+def test_quick_tables_rebuild_from_the_store(quick: Path, tmp_path: Path) -> None:
+    again = tmp_path / "again"
+    argv = ["--quick", "--out", str(again), "--quiet", "--store", str(quick / "store.sqlite")]
+    assert reproduce_paper.main([*argv, "--from-store"]) == 0
+    made = sorted(p.name for p in (again / "tables").glob("*.csv"))
+    assert {"dwa_sec6_2.csv", "dwa_sec6_2_runs.csv", "table3.csv", "table4.csv"} <= set(made)
+    assert "table1.csv" not in made  # a timing part: not rebuilt from rows
+    if (SHARED / "benchmarks" / "movingai").is_dir():
+        assert "movingai.csv" in made
+    for name in made:  # every stored part, the measured times included: the same rows
+        assert (again / "tables" / name).read_text() == (quick / "tables" / name).read_text(), name
 
 
 # --------------------------------------------------------------------- the quick run
@@ -245,8 +259,8 @@ def test_quality_parts_skip_cleanly_without_shared(tmp_path: Path) -> None:
 
 
 def test_dwa_run_is_deterministic() -> None:
-    item = ("detour", DWA_VARIANTS[1][0], 1, 3, 0.7)
-    a, b = _dwa_run(item), _dwa_run(item)
+    spec = dwa_spec("detour", DWA_VARIANTS[1][0], 3, 0.7)
+    a, b = dwa_run(spec), dwa_run(spec)
     assert a["reached"] == b["reached"]
     assert np.array_equal(a["poses"], b["poses"])
     assert a["heading"] == 0.7 and a["key_nodes"] is None

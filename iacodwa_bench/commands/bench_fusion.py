@@ -5,7 +5,8 @@ wall time of full ``iacodwa`` episodes on ``paper_50x50`` (target <= 2 s) with a
 (global planning, DWA steps, env steps), and the quality of ``iacodwa`` and ``acodwa`` on
 ``aco_classic_20x20`` and ``paper_50x50``.
 
-``python scripts/bench_fusion.py --tables [--seeds 3] [--generated 10] [--json FILE]``: the
+``python scripts/bench_fusion.py --tables [--seeds 3] [--generated 10] [--json FILE]
+[--workers N] [--store FILE [--from-store]] [--backend ray [--address ADDR]]``: the
 quality tables of docs/DWA.md ("Fusion"): success, collisions, executed length against two
 exact references, and turns, for every policy on every shipped map (``--seeds`` episodes each,
 random initial heading) and on ``--generated`` fresh maps of every generator family. The
@@ -24,19 +25,22 @@ import argparse
 import json
 import sys
 from pathlib import Path
+from typing import Any
 
 from iacodwa_bench.bench_fusion import POLICIES, SHIPPED, markdown, quality, run
-from iacodwa_bench.cli import exit_codes
+from iacodwa_bench.cli import add_run_options, exit_codes, run_failure, run_options
 from iacodwa_bench.cli_help import HelpFormatter
 from iacodwa_bench.progress import add_progress_option
+from iacodwa_bench.runner import RUN_ERRORS, RunOptions
 from iacodwa_gym.maps.generators import GENERATOR_FAMILIES
 
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(
+        prog="bench_fusion.py",
         description=__doc__.splitlines()[0],
         formatter_class=HelpFormatter,
-        epilog=exit_codes("(not used: a finished run exits 0)"),
+        epilog=exit_codes("episodes failed twice or a worker died (the rest are stored)"),
     )
     p.add_argument("--quick", action="store_true", help="fewer repetitions")
     p.add_argument("--tables", action="store_true", help="the full quality tables")
@@ -52,6 +56,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     p.add_argument("--robot", default="qbot2e", help="robot preset (qbot2e, paper)")
     p.add_argument("--json", type=Path, help="also write the JSON here")
+    add_run_options(p, workers=1)
     add_progress_option(p, "episodes")
     p.add_argument(
         "--progress",
@@ -59,6 +64,18 @@ def main(argv: list[str] | None = None) -> int:
         help="accepted for old command lines: progress is on by default (see --no-progress)",
     )
     args = p.parse_args(argv)
+    opts = run_options(p, args, not args.no_progress, argv)
+    try:
+        result, text = _play(args, opts)
+    except RUN_ERRORS as err:
+        return run_failure(p.prog, err, opts.store)
+    print(text)
+    if args.json:
+        args.json.write_text(json.dumps(result, indent=2) + "\n")
+    return 0
+
+
+def _play(args: argparse.Namespace, opts: RunOptions) -> tuple[dict[str, Any], str]:
     if args.tables:
         chosen = args.map or list(SHIPPED) + list(GENERATOR_FAMILIES)
         maps = tuple(m for m in chosen if m not in GENERATOR_FAMILIES)
@@ -70,15 +87,12 @@ def main(argv: list[str] | None = None) -> int:
             fams,
             args.generated,
             args.robot,
-            not args.no_progress,
+            opts,
         )
         result["markdown"] = markdown(result)
         print(result["markdown"], file=sys.stderr)
         text = json.dumps({k: v for k, v in result.items() if k != "episodes"}, indent=2)
     else:
-        result = run(quick=args.quick, progress=not args.no_progress)
+        result = run(quick=args.quick, opts=opts)
         text = json.dumps(result, indent=2)
-    print(text)
-    if args.json:
-        args.json.write_text(json.dumps(result, indent=2) + "\n")
-    return 0
+    return result, text

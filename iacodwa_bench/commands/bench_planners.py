@@ -9,7 +9,10 @@ median planning time after a warm-up run; how few turns a path can have at all
 (``turns_front``, ``fewest_bends``). Then A* against the optimal lengths of every Moving AI
 scenario file in ``../shared/benchmarks/movingai`` (100 evenly spaced lines per file;
 ``--movingai-lines 0`` checks every line) and Theta* against A*. ``--quick`` (or
-``run(quick=True)``) does 3 seeds, one corner-cutting setting and 5 lines per file.
+``run(quick=True)``) does 3 seeds, one corner-cutting setting and 5 lines per file. Every
+seeded run and scenario file is one row through the experiment runner: ``--workers N``,
+``--store FILE [--from-store]``, ``--backend ray [--address ADDR]``. A run's ``time_s`` is
+measured where it ran (a row read back from the store keeps the time it was played in).
 """
 
 from __future__ import annotations
@@ -19,14 +22,16 @@ import json
 from pathlib import Path
 
 from iacodwa_bench.bench_planners import MOVINGAI_LINES, bench_movingai, run
-from iacodwa_bench.cli import exit_codes
+from iacodwa_bench.cli import add_run_options, exit_codes, run_failure, run_options
 from iacodwa_bench.progress import add_progress_option
+from iacodwa_bench.runner import RUN_ERRORS
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
+        prog="bench_planners.py",
         description=__doc__.splitlines()[0],
-        epilog=exit_codes("(not used: a finished run exits 0)"),
+        epilog=exit_codes("runs failed twice or a worker died (the rest are stored)"),
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--quick", action="store_true", help="3 seeds, fewer cases")
@@ -40,18 +45,20 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--movingai-only", action="store_true", help="only the Moving AI check (no colonies)"
     )
-    parser.add_argument(
-        "--workers", type=int, default=1, help="processes for the Moving AI check (default 1)"
-    )
     parser.add_argument("--out", type=Path, help="also write the JSON here")
-    add_progress_option(parser, "maps and scenario files")
+    add_run_options(parser, workers=1)
+    add_progress_option(parser, "planner runs and scenario files")
     args = parser.parse_args(argv)
-    if args.movingai_lines < 0 or args.workers < 1:
-        parser.error("--movingai-lines must be >= 0 and --workers >= 1")
-    if args.movingai_only:
-        result = bench_movingai(args.movingai_lines, args.workers, not args.no_progress)
-    else:
-        result = run(args.quick, args.movingai_lines, args.workers, not args.no_progress)
+    if args.movingai_lines < 0:
+        parser.error("--movingai-lines must be >= 0")
+    opts = run_options(parser, args, not args.no_progress, argv)
+    try:
+        if args.movingai_only:
+            result = bench_movingai(args.movingai_lines, opts)
+        else:
+            result = run(args.quick, args.movingai_lines, opts)
+    except RUN_ERRORS as err:
+        return run_failure(parser.prog, err, opts.store)
     text = json.dumps(result, indent=1)
     print(text)
     if args.out:

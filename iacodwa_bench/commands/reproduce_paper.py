@@ -62,7 +62,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--from-store",
         action="store_true",
-        help=f"play no episode: the tables of the episode parts ({', '.join(STORE_PARTS)})"
+        help=f"play nothing: the tables of the parts made of stored rows ({', '.join(STORE_PARTS)})"
         " from --store alone (an error naming what is missing)",
     )
     p.add_argument(
@@ -140,8 +140,9 @@ def main(argv: list[str] | None = None) -> int:
         other = [p for p in parts if p not in STORE_PARTS]
         if args.part and other:
             print(
-                f"error: --from-store rebuilds only the episode parts ({', '.join(STORE_PARTS)});"
-                f" {', '.join(other)} play no episodes: run them without --from-store",
+                f"error: --from-store rebuilds only the parts made of stored rows"
+                f" ({', '.join(STORE_PARTS)}); {', '.join(other)} time code on this machine:"
+                " run them without --from-store",
                 file=sys.stderr,
             )
             return 2

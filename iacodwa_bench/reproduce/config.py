@@ -6,12 +6,12 @@ from __future__ import annotations
 import math
 import platform
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from iacodwa_bench.runner import run
+from iacodwa_bench.runner import RunOptions
 from iacodwa_bench.summary import write_table as _write_table_file
 from iacodwa_gym.maps import OccupancyGrid
 from planners.fusion import PRESETS
@@ -19,9 +19,11 @@ from planners.fusion import PRESETS
 ROOT = Path(__file__).resolve().parents[2]
 DEFAULT_SHARED = ROOT.parent / "shared"
 PARTS = ("speed", "table1", "dwa", "fusion", "movingai", "barn", "barn-ros", "crowds")
-#: The parts whose tables come from episodes only, which ``from_store`` rebuilds.
-STORE_PARTS = ("fusion", "barn", "barn-ros", "crowds")
+#: The parts whose tables come from stored rows only (episodes, planner runs), which
+#: ``from_store`` rebuilds; the others (``speed``, ``table1``) time code on this machine.
+STORE_PARTS = ("dwa", "fusion", "movingai", "barn", "barn-ros", "crowds")
 BARN_SETS = ("test", "all")
+
 
 @dataclass(frozen=True)
 class ReproConfig:
@@ -82,6 +84,7 @@ class ReproConfig:
             raise ValueError(f"ReproConfig.barn_runs must be >= 1, got {self.barn_runs!r}")
         if self.from_store and self.store is None:
             raise ValueError("ReproConfig.from_store needs a store")
+        _ = self.run_options  # a bad backend or address fails here, not at the first episode
         if self.shared is not None:
             object.__setattr__(self, "shared", Path(self.shared))
         if self.runs is not None and (
@@ -103,19 +106,28 @@ class ReproConfig:
             return self.runs
         return quick if self.quick else full
 
-    def play(self, specs: Sequence[Any]) -> list[dict[str, Any]]:
-        """The episodes of ``specs`` through the runner (:func:`iacodwa_bench.runner.run`):
-        stored in ``store`` as they finish, read back when stored, on ``backend``."""
-        return run(
-            specs,
+    @property
+    def run_options(self) -> RunOptions:
+        """Where the parts' episodes run and are stored (a :class:`RunOptions`)."""
+        return RunOptions(
             store=self.store,
             backend=self.backend,
-            workers=self.workers if self.backend == "local" else None,
             address=self.address,
+            workers=self.workers,
             progress=self.progress,
             from_store=self.from_store,
             label=self.command,
-        ).episodes
+        )
+
+    def play(
+        self,
+        specs: Sequence[Any],
+        episode_fn: Callable[[Any], dict[str, Any]] | None = None,
+        kind: str | None = None,
+    ) -> list[dict[str, Any]]:
+        """The episodes of ``specs`` through the runner (:func:`iacodwa_bench.runner.run`):
+        stored in ``store`` as they finish, read back when stored, on ``backend``."""
+        return self.run_options.play(specs, episode_fn=episode_fn, kind=kind)
 
     @property
     def barn_dir(self) -> Path:
@@ -132,7 +144,6 @@ def iacodwa_planner() -> tuple[str, dict[str, Any]]:
     """The registry name and parameters of the ``iacodwa`` preset's global planner."""
     preset = PRESETS["iacodwa"]
     return str(preset.planner), dict(preset.planner_params)
-
 
 
 def robot_text(robot: Any) -> str:

@@ -11,11 +11,11 @@ from typing import Any
 
 import numpy as np
 
-from iacodwa_bench.evaluation import EpisodeSpec, parallel_map
+from iacodwa_bench.evaluation import EpisodeSpec
 from iacodwa_bench.figures import barn_figure
 from iacodwa_bench.reproduce.config import ReproConfig, robot_text, write_table
 from iacodwa_bench.summary import fmt_cell, stats, write_csv
-from iacodwa_gym.maps import load_map
+from iacodwa_gym.maps import OccupancyGrid, load_map
 from iacodwa_gym.maps.io import BARN_GOAL, BARN_START, barn_world, read_scen
 from iacodwa_gym.metrics import path_length
 from iacodwa_gym.robot import get_preset
@@ -70,10 +70,19 @@ def _octile_length(cells: np.ndarray) -> float | None:
     return float(np.sum(np.where(d.sum(axis=1) == 2, math.sqrt(2.0), 1.0)))
 
 
-def _movingai_task(item: tuple[str, str, str, list[int], int]) -> dict[str, Any]:
-    """All sampled lines of one map for one planner (a process-pool task)."""
-    map_path, scen_path, planner_name, line_ids, seed = item
-    grid = load_map(map_path)
+#: The kind of the Moving AI rows in a results store (part of their keys).
+MOVINGAI_KIND = "movingai-planner"
+
+
+def movingai_row(spec: EpisodeSpec) -> dict[str, Any]:
+    """All sampled lines (``spec.env_kwargs["lines"]``, 0-based) of one map (``map``, its
+    ``name`` and ``scenarios`` file) for the planner ``spec.policy``: the runner's episode
+    function."""
+    kw = spec.env_kwargs
+    map_path, scen_path, line_ids = kw["map"], kw["scenarios"], kw["lines"]
+    planner_name, seed = spec.policy, spec.seed
+    # the runner's worker hands a map file over loaded (once per worker)
+    grid = map_path if isinstance(map_path, OccupancyGrid) else load_map(map_path)
     scen = read_scen(scen_path)
     planner = make_planner(planner_name, seed=seed)
     records = []
@@ -97,7 +106,7 @@ def _movingai_task(item: tuple[str, str, str, list[int], int]) -> dict[str, Any]
             if grid_len is not None:
                 rec["grid_ratio"] = grid_len / sc.optimal_length
         records.append(rec)
-    return {"map": Path(map_path).stem, "planner": planner_name, "records": records}
+    return {"map": kw["name"], "planner": planner_name, "records": records}
 
 
 def movingai_quality(cfg: ReproConfig) -> dict[str, Any]:
@@ -118,7 +127,7 @@ def movingai_quality(cfg: ReproConfig) -> dict[str, Any]:
         maps = [("mapf", m) for m in MOVINGAI_MAPF] + [("grid", m) for m in MOVINGAI_GRID]
         planners_ = ("astar", "theta", "visibility", "aco", "iaco")
         k = 10
-    items = []
+    specs = []
     for sub, name in maps:
         map_path = root / sub / f"{name}.map"
         scen_path = (
@@ -137,10 +146,9 @@ def movingai_quality(cfg: ReproConfig) -> dict[str, Any]:
                 continue
             if p == "visibility" and cells > 256 * 256:
                 continue  # choice: the visibility graph of a 512 x 512 map is too slow here
-            items.append((str(map_path), str(scen_path), p, ids, cfg.seed))
-    results = parallel_map(
-        _movingai_task, items, cfg.workers, progress=cfg.progress, desc="movingai: map x planner"
-    )
+            task = {"map": str(map_path), "name": name, "scenarios": str(scen_path), "lines": ids}
+            specs.append(EpisodeSpec(p, cfg.seed, task))
+    results = cfg.play(specs, episode_fn=movingai_row, kind=MOVINGAI_KIND)
     rows, tables = movingai_tables(cfg, k, results)
     return {"lines_per_map": k, "rows": rows, "tables": tables}
 

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from iacodwa_bench.closed_loop import simulate
-from iacodwa_bench.evaluation import parallel_map
+from iacodwa_bench.evaluation import EpisodeSpec
 from iacodwa_bench.figures import dwa_figures
 from iacodwa_bench.reproduce.config import (
     ReproConfig,
@@ -42,14 +42,23 @@ DWA_TASKS: dict[str, str] = {
 }
 
 GOAL_TOLERANCE = 0.05  # metres: Section 6.2, "less than 0.05 m"
-def _dwa_run(item: tuple[str, str, int, int, float | None]) -> dict[str, Any]:
-    """One closed-loop run of a Section 6.2 variant (a process-pool task).
+#: The kind of the Section 6.2 rows in a results store (part of their keys).
+ROW_KIND = "dwa-sec6.2"
 
-    ``item = (task, variant label, variant index, seed, heading or None)``: heading None is
-    the article's initial heading (towards the first target), else the given one.
-    """
-    task, label, index, seed, heading = item
-    _, overrides, tracks = DWA_VARIANTS[index]
+
+def dwa_spec(task: str, label: str, seed: int, heading: float | None) -> EpisodeSpec:
+    """The spec of one Section 6.2 run: variant ``label`` (of :data:`DWA_VARIANTS`) on
+    ``task`` of paper_env2_20x20; heading None is the article's initial heading (towards the
+    first target), else the given one, radians."""
+    return EpisodeSpec(label, seed, {"map": "paper_env2_20x20", "task": task, "heading": heading})
+
+
+def dwa_run(spec: EpisodeSpec) -> dict[str, Any]:
+    """One closed-loop run of :func:`dwa_spec` (the runner's episode function); poses and
+    key nodes as lists, as the results store gives them back."""
+    label, seed = spec.policy, spec.seed
+    task, heading = spec.env_kwargs["task"], spec.env_kwargs["heading"]
+    _, overrides, tracks = next(v for v in DWA_VARIANTS if v[0] == label)
     grid = load_map("paper_env2_20x20")
     start, goal = task_of(grid, task)
     robot = get_preset("paper")
@@ -83,8 +92,8 @@ def _dwa_run(item: tuple[str, str, int, int, float | None]) -> dict[str, Any]:
         "min_clearance": c["min_clearance"],
         "final_distance": float(np.hypot(*(poses[-1, :2] - np.asarray(goal)))),
         "fallback_steps": int(res.fallback_steps),
-        "poses": poses[:, :2],
-        "key_nodes": None if key_nodes is None else np.asarray(key_nodes),
+        "poses": poses[:, :2].tolist(),
+        "key_nodes": None if key_nodes is None else np.asarray(key_nodes).tolist(),
     }
 
 
@@ -113,14 +122,18 @@ def dwa_experiment(cfg: ReproConfig) -> dict[str, Any]:
     initial heading, Section 4.2).
     """
     n = cfg.n_runs(20, 1)
-    items = []
+    specs = []
     for task in DWA_TASKS:
-        for index, (label, _, _) in enumerate(DWA_VARIANTS):
-            items.append((task, label, index, cfg.seed, None))
+        for label, _, _ in DWA_VARIANTS:
+            specs.append(dwa_spec(task, label, cfg.seed, None))
             for i in range(n):
                 heading = float(np.random.default_rng(cfg.seed + i).uniform(-math.pi, math.pi))
-                items.append((task, label, index, cfg.seed + i, heading))
-    results = parallel_map(_dwa_run, items, cfg.workers, progress=cfg.progress, desc="dwa runs")
+                specs.append(dwa_spec(task, label, cfg.seed + i, heading))
+    results = cfg.play(specs, episode_fn=dwa_run, kind=ROW_KIND)
+    for r in results:  # arrays for the figures, whether played now or read from the store
+        r["poses"] = np.asarray(r["poses"], dtype=float)
+        if r["key_nodes"] is not None:
+            r["key_nodes"] = np.asarray(r["key_nodes"], dtype=float)
     tables, rows = dwa_tables(cfg, n, results)
     grid = load_map("paper_env2_20x20")
     tasks = {task: task_of(grid, task) for task in DWA_TASKS}
