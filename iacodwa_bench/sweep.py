@@ -18,12 +18,11 @@ from __future__ import annotations
 
 import dataclasses
 import inspect
-from pathlib import Path
 from typing import Any
 
 from iacodwa_bench.bench_fusion import SHIPPED, play
 from iacodwa_bench.evaluation import EpisodeSpec, run_episode
-from iacodwa_bench.runner import run
+from iacodwa_bench.runner import RunOptions
 from iacodwa_bench.summary import stats
 from planners.fusion import PRESETS, FusionConfig, make_fusion_policy
 
@@ -134,31 +133,14 @@ def preset_values(key: str) -> dict[str, Any]:
     return {name: v for name, v in values.items() if v != default}
 
 
-def sweep(
-    overrides: dict[str, Any],
-    workers: int = 2,
-    progress: bool = False,
-    store: Path | None = None,
-    backend: str = "local",
-    address: str | None = None,
-) -> dict[str, Any]:
-    """Every episode of :func:`cases` under ``overrides``, through the runner
-    (:func:`iacodwa_bench.runner.run`: ``workers`` processes or Ray, each row in ``store``
-    as it finishes, stored rows read back); the ``{"overrides", "summary"}`` document
-    ``scripts/sweep_fusion.py`` prints. With ``progress``, the episodes are counted on
-    stderr."""
+def sweep(overrides: dict[str, Any], opts: RunOptions | None = None) -> dict[str, Any]:
+    """Every episode of :func:`cases` under ``overrides``, through the runner with ``opts``
+    (default: one process, nothing stored; each row in ``opts.store`` as it finishes, stored
+    rows read back); the ``{"overrides", "summary"}`` document ``scripts/sweep_fusion.py``
+    prints."""
     suite = cases(overrides)
-    result = run(
-        [case_spec(c) for c in suite],
-        store=store,
-        backend=backend,
-        workers=max(1, workers) if backend == "local" else None,
-        address=address,
-        progress=progress,
-        episode_fn=_episode,
-        kind=ROW_KIND,
+    rows = (opts or RunOptions()).play(
+        [case_spec(c) for c in suite], episode_fn=_episode, kind=ROW_KIND
     )
-    episodes = [
-        {"part": case[0], **e, "policy": case[1]} for case, e in zip(suite, result.episodes)
-    ]
+    episodes = [{"part": case[0], **e, "policy": case[1]} for case, e in zip(suite, rows)]
     return {"overrides": overrides, "summary": summarise_sweep(episodes)}

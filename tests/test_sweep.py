@@ -8,6 +8,7 @@ import pytest
 
 from iacodwa_bench import sweep
 from iacodwa_bench.commands import sweep_fusion
+from iacodwa_bench.runner import RunOptions, run
 from planners.fusion import FusionConfig
 
 
@@ -50,13 +51,12 @@ def test_a_sweep_stores_its_episodes_and_a_rerun_plays_none(tmp_path, monkeypatc
     ]
     monkeypatch.setattr(sweep, "cases", lambda overrides: small)
     store = tmp_path / "sweep.sqlite"
-    first = sweep.sweep({}, workers=1, store=store)
+    first = sweep.sweep({}, RunOptions(store=store))
     assert first["summary"]["qbot2e/iacodwa-plus"]["episodes"] == 1
     assert "point_ratio_mean" in first["summary"]["qbot2e/iacodwa-plus"]
     monkeypatch.setattr(sweep, "_episode", lambda spec: pytest.fail("played"))
-    assert sweep.sweep({}, workers=1, store=store) == first
+    assert sweep.sweep({}, RunOptions(store=store)) == first
     # the sweep's rows are of their own kind: an evaluation of the same spec plays it
-    from iacodwa_bench.runner import run
 
     played = run([sweep.case_spec(small[0])], store=store)
     assert played.played == 1 and "length_ratio" not in played.episodes[0]

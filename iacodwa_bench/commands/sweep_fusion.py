@@ -20,13 +20,17 @@ import argparse
 import json
 import sys
 import textwrap
-from pathlib import Path
 
-from iacodwa_bench.cli import exit_codes, parse_key_values
+from iacodwa_bench.cli import (
+    add_run_options,
+    exit_codes,
+    parse_key_values,
+    run_failure,
+    run_options,
+)
 from iacodwa_bench.cli_help import HelpFormatter
 from iacodwa_bench.progress import add_progress_option
-from iacodwa_bench.runner import BACKENDS
-from iacodwa_bench.store import StoreError
+from iacodwa_bench.runner import RUN_ERRORS
 from iacodwa_bench.sweep import SWEPT_POLICIES, check_overrides, fusion_keys, preset_values, sweep
 
 
@@ -47,8 +51,11 @@ def keys_epilog() -> str:
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(
+        prog="sweep_fusion.py",
         description=__doc__.splitlines()[0],
-        epilog=keys_epilog() + "\n\n" + exit_codes("(not used: a finished run exits 0)"),
+        epilog=keys_epilog()
+        + "\n\n"
+        + exit_codes("episodes failed twice or a worker died (the rest are stored)"),
         formatter_class=HelpFormatter,
     )
     p.add_argument(
@@ -59,17 +66,10 @@ def main(argv: list[str] | None = None) -> int:
         help="override one FusionConfig field of every swept policy (repeatable; value read"
         " as YAML); the keys are listed below",
     )
-    p.add_argument("--workers", type=int, default=2, help="processes for the episodes")
-    p.add_argument(
-        "--store",
-        type=Path,
-        help="results store (SQLite): each episode stored as it finishes, stored ones read"
-        " back (a rerun resumes; docs/BENCHMARKS.md)",
-    )
-    p.add_argument("--backend", choices=BACKENDS, default="local", help="local or ray")
-    p.add_argument("--address", help="ray: the cluster to join (default: a local Ray)")
+    add_run_options(p, workers=2)
     add_progress_option(p, "episodes")
     args = p.parse_args(argv)
+    opts = run_options(p, args, not args.no_progress, argv)
     try:
         overrides = parse_key_values(args.set, "--set")
     except ValueError as err:
@@ -80,16 +80,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"sweep_fusion.py: error: {' '.join(str(err).split())}", file=sys.stderr)
         return 2
     try:
-        doc = sweep(
-            overrides,
-            args.workers,
-            progress=not args.no_progress,
-            store=args.store,
-            backend=args.backend,
-            address=args.address,
-        )
-    except StoreError as err:
-        print(f"sweep_fusion.py: error: {err}", file=sys.stderr)
-        return 2
+        doc = sweep(overrides, opts)
+    except RUN_ERRORS as err:
+        return run_failure(p.prog, err, opts.store)
     print(json.dumps(doc, indent=1))
     return 0
