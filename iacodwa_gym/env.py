@@ -17,19 +17,13 @@ import gymnasium as gym
 import numpy as np
 import pymunk
 from gymnasium import spaces
-from scipy import ndimage
 
 from iacodwa_gym.config import DEFAULT_MAP, EnvConfig, check_point
 from iacodwa_gym.maps.generators import GENERATOR_FAMILIES, generate
-from iacodwa_gym.maps.geodesic import (
-    clearances,
-    configuration_lattice,
-    labels_at,
-    point_clearance,
-)
+from iacodwa_gym.maps.geodesic import point_clearance
 from iacodwa_gym.maps.grid import MapError, OccupancyGrid
 from iacodwa_gym.maps.io import load_map
-from iacodwa_gym.maps.lazy_geodesic import GeodesicLattice, LazyGeodesicField
+from iacodwa_gym.maps.lazy_geodesic import LazyGeodesicField
 from iacodwa_gym.metrics import crowd_metrics, trajectory_metrics
 from iacodwa_gym.movers import Crowd
 from iacodwa_gym.movers.suites import get_suite, world_movers, world_of_seed
@@ -45,9 +39,9 @@ from iacodwa_gym.registration import ENV_ID
 from iacodwa_gym.rendering import RENDER_MODES, FrameState, Renderer
 from iacodwa_gym.robot import RobotPreset, accelerate, action_to_command
 from iacodwa_gym.sensors import SensorConfig, cast_rays, cast_rays_circles, endpoints_into
+from iacodwa_gym.site import MapSite, place
 from iacodwa_gym.validation import ConfigError, reject_unknown
 
-START_MARGIN = 0.01  # metres of clearance beyond the radius at a drawn start or goal
 MOVER_TRACK_STEPS = 30  # control periods of each mover's recent track drawn in a frame
 RESET_OPTIONS = ("map", "start", "goal")
 
@@ -213,10 +207,8 @@ class IndoorAGVEnv(gym.Env):
         self._terminate_on_collision = cfg.on_collision == "terminate"
         self._w = cfg.reward_weights
         # Per-grid caches (identity of the grid object) and per-episode state.
-        self._lattice_cache: tuple[Any, ...] | None = None
+        self._site: MapSite | None = None  # lattice, feasible cells, geodesic fields
         self._rect_cache: tuple[Any, ...] | None = None
-        self._geo_cache: tuple[Any, ...] | None = None
-        self._geo_base: GeodesicLattice | None = None
         self._world: StaticWorld | None = None  # the static pymunk world, kept across resets
         self._slot = 0  # this robot's slot in the world (a vector env shares one world)
         self.grid: OccupancyGrid | None = None
@@ -365,7 +357,11 @@ class IndoorAGVEnv(gym.Env):
 
     def _episode_points(self, grid: OccupancyGrid, start: Any, goal: Any):
         """Checked (or drawn) start and goal, and the geodesic field to the goal."""
-        start, goal = self._place(grid, start, goal)
+        cfg = self.config
+        site = self._site_of(grid)
+        start, goal = place(
+            site, start, goal, self.np_random, cfg.goal_tolerance, cfg.min_start_goal_distance
+        )
         geo = self._geodesic(grid, goal)
         geo.aim(start[:2])  # the search settles least near the start
         if not geo.reaches(start[:2]):
@@ -375,100 +371,14 @@ class IndoorAGVEnv(gym.Env):
             )
         return start, goal, geo
 
-    def _place(self, grid: OccupancyGrid, start: Any, goal: Any):
-        """Check given start/goal; draw the missing ones from np_random."""
-        r = self.robot.radius
-        tol = self.config.goal_tolerance
-        if start is not None:
-            self._check_clearance(grid, start[:2], "start", r, strict=True)
-        if goal is not None:
-            self._check_clearance(grid, goal, "goal", max(r - tol, 0.0), strict=False)
-        if start is not None and goal is not None:
-            return tuple(start), tuple(goal)
-        lattice, cells_xy, labels = self._feasible_cells(grid)
-        comp = self._lattice_cache[2][2]
-        if len(cells_xy) == 0:
-            raise ConfigError(f"{ENV_ID}: no free cell has room for the robot on {grid!r}")
-        rng = self.np_random
-        min_d = self.config.min_start_goal_distance
-
-        def draw_near(p: Any, what: str) -> tuple[float, float]:
-            lab = int(labels_at(lattice, comp, np.asarray([p[:2]], dtype=float))[0])
-            d = np.hypot(*(cells_xy - np.asarray(p[:2], dtype=float)).T)
-            cand = np.flatnonzero((labels == lab) & (d >= min_d))
-            if lab == 0 or len(cand) == 0:
-                raise ConfigError(
-                    f"{ENV_ID}: no {what} can be drawn at least {min_d:g} m from {tuple(p)}"
-                    f" and connected to it on {grid!r}"
-                )
-            return tuple(float(v) for v in cells_xy[cand[rng.integers(len(cand))]])
-
-        if start is not None:
-            return tuple(start), draw_near(start, "goal")
-        if goal is not None:
-            return draw_near(goal, "start"), tuple(goal)
-        for _ in range(100):
-            i = int(rng.integers(len(cells_xy)))
-            d = np.hypot(*(cells_xy - cells_xy[i]).T)
-            cand = np.flatnonzero((labels == labels[i]) & (d >= min_d))
-            if len(cand):
-                j = int(cand[rng.integers(len(cand))])
-                return tuple(float(v) for v in cells_xy[j]), tuple(float(v) for v in cells_xy[i])
-        raise ConfigError(
-            f"{ENV_ID}: no start/goal pair at least {min_d:g} m apart with room for the robot"
-            f" on {grid!r}"
-        )
-
-    def _check_clearance(self, grid, p, name: str, need: float, strict: bool) -> None:
-        x, y = float(p[0]), float(p[1])
-        if not grid.contains((x, y)) or grid.is_blocked((x, y)):
-            raise ConfigError(
-                f"{ENV_ID}: {name} {(x, y)} is outside the map or in a blocked cell of {grid!r}"
-            )
-        c = point_clearance(
-            grid.cells, grid.resolution, grid.origin[0], grid.origin[1], x, y, need + 1.0
-        )
-        if c < need or (strict and c <= need):
-            raise ConfigError(
-                f"{ENV_ID}: {name} {(x, y)} is {c:.3f} m from an obstacle; the robot needs"
-                f" {'more than ' if strict else ''}{need:.3f} m"
-            )
-
-    def _lattice(self, grid: OccupancyGrid) -> OccupancyGrid:
-        if self._lattice_cache is None or self._lattice_cache[0] is not grid:
-            self._lattice_cache = (grid, configuration_lattice(grid, self.robot.radius), None)
-        return self._lattice_cache[1]
-
-    def _feasible_cells(self, grid: OccupancyGrid) -> tuple[OccupancyGrid, np.ndarray, np.ndarray]:
-        """Centres (n, 2) of free cells with room for the robot and their C-space component
-        labels (n,), cached per grid; plus the configuration lattice."""
-        lattice = self._lattice(grid)
-        if self._lattice_cache[2] is None:
-            xy = grid.cell_to_world(grid.free_cells())
-            need = self.robot.radius + START_MARGIN
-            clear = clearances(grid, xy, need + 1.0)
-            xy = xy[clear > need]
-            comp, _ = ndimage.label(~lattice.cells)
-            labs = labels_at(lattice, comp, xy)
-            keep = labs > 0
-            self._lattice_cache = (grid, lattice, (xy[keep], labs[keep], comp))
-        xy, labs, _ = self._lattice_cache[2]
-        return lattice, xy, labs
+    def _site_of(self, grid: OccupancyGrid) -> MapSite:
+        """This grid's site (lattice, feasible cells, geodesic base), kept while the map is."""
+        if self._site is None or self._site.grid is not grid:
+            self._site = MapSite(grid, self.robot.radius)
+        return self._site
 
     def _geodesic(self, grid: OccupancyGrid, goal: Any) -> LazyGeodesicField:
-        key = (float(goal[0]), float(goal[1]))
-        cache = self._geo_cache
-        if cache is not None and cache[0] is grid and cache[1] == key:
-            return cache[2]
-        base = self._geo_base
-        if base is None or base.grid is not grid:
-            lattice = self._lattice(grid)
-            feasible = self._lattice_cache[2]
-            comp = None if feasible is None else feasible[2]
-            base = self._geo_base = GeodesicLattice(grid, self.robot.radius, lattice, comp)
-        geo = base.field(key)
-        self._geo_cache = (grid, key, geo)
-        return geo
+        return self._site_of(grid).geodesic(goal)
 
     def _build_space(self, grid: OccupancyGrid, pose: tuple[float, float, float]) -> None:
         if self._rect_cache is None or self._rect_cache[0] is not grid:
@@ -568,9 +478,7 @@ class IndoorAGVEnv(gym.Env):
         if crowd is not None:
             # The movers decide on the robot as it is now; pymunk moves them over the period.
             x0, y0, th0 = self._traj[-1]
-            crowd.step(
-                (x0, y0), (self._v * math.cos(th0), self._v * math.sin(th0)), robot.radius
-            )
+            crowd.step((x0, y0), (self._v * math.cos(th0), self._v * math.sin(th0)), robot.radius)
             self._mover_bodies.move(crowd.vel)
         for _ in range(self._substeps):
             agent.drive(v_phys, w_phys)

@@ -260,13 +260,13 @@ class IndoorAGVVectorEnv(VectorEnv):
     def _reset_one(self, k: int, seed: int | None, options: dict[str, Any] | None):
         env = self.envs[k]
         lead = self.envs[0]
-        if k > 0 and lead._lattice_cache is not None:
-            # The map's lattice, feasible cells and geodesic base are shared by the robots.
-            env._lattice_cache = lead._lattice_cache
-            env._geo_base = lead._geo_base
+        if k > 0 and lead._site is not None:
+            # The map's site (lattice, feasible cells, geodesic base) is shared by the robots.
+            env._site = lead._site
         obs, info = env.reset(seed=seed, options=options)
-        if self._geo is None or self._geo.base is not env._geo_base:
-            self._geo = GeodesicBatch(env._geo_base, self.num_envs)
+        base = env._site.geodesic_base
+        if self._geo is None or self._geo.base is not base:
+            self._geo = GeodesicBatch(base, self.num_envs)
             for j in range(k):
                 self._geo.set(j, self.envs[j]._geo)
         self._geo.set(k, env._geo)

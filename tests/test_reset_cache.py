@@ -83,7 +83,7 @@ def _play(env, seed, n_steps, fresh_each_reset=False):
 
     def reset(**kw):
         if fresh_each_reset:  # drop every per-map cache and the world: built anew
-            env._lattice_cache = env._geo_base = env._geo_cache = env._world = None
+            env._site = env._world = None
             env._rect_cache = None
         obs, info = env.reset(**kw)
         out.append((obs.tobytes(), info["max_steps"], info["start"], info["goal"], info["pose"]))
@@ -135,7 +135,7 @@ def test_episodes_are_those_of_the_full_geodesic_field(monkeypatch):
             return getattr(self.field, name)
 
     def eager_geodesic(self, grid, goal):
-        return Eager(geodesic_field(grid, goal, self.robot.radius, self._lattice(grid)))
+        return Eager(geodesic_field(grid, goal, self.robot.radius, self._site_of(grid).lattice))
 
     monkeypatch.setattr(IndoorAGVEnv, "_geodesic", eager_geodesic)
     assert _play(IndoorAGVEnv(map=grid), 9, 400) == lazy
@@ -149,7 +149,7 @@ def test_caches_follow_the_map_when_it_changes():
     env.step(np.array([0.5, 0.0], np.float32))
     obs_b, info_b = env.reset(seed=2, options={"map": b})
     assert env._world is not world_a and env._world.grid is b
-    assert env._geo_base.grid is b and env._lattice_cache[0] is b
+    assert env._site.grid is b and env._site.geodesic_base.grid is b
     fresh = IndoorAGVEnv(map=b)
     obs_f, info_f = fresh.reset(seed=2)
     assert np.array_equal(obs_b, obs_f) and info_b["max_steps"] == info_f["max_steps"]
@@ -162,7 +162,7 @@ def test_caches_follow_the_map_when_it_changes():
             break
     # Back to the first map: its world is rebuilt for it, never the second map's.
     env.reset(seed=3, options={"map": a})
-    assert env._world.grid is a and env._geo_base.grid is a
+    assert env._world.grid is a and env._site.geodesic_base.grid is a
 
 
 def test_a_content_equal_new_map_object_is_not_served_a_stale_entry():
@@ -173,7 +173,7 @@ def test_a_content_equal_new_map_object_is_not_served_a_stale_entry():
     changed[20:30, 20:30] = True  # a new block in the middle
     other = OccupancyGrid(changed, grid.resolution, grid.origin)
     env.reset(seed=0, options={"map": other})
-    assert env._world.grid is other and env._geo_base.grid is other
+    assert env._world.grid is other and env._site.geodesic_base.grid is other
     x, y = other.cell_to_world(np.array([[25, 25]]))[0]
     assert not env.geodesic.reaches((x, y))  # the new block is in the new field
 
