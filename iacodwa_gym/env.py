@@ -24,25 +24,22 @@ from iacodwa_gym.maps.geodesic import point_clearance
 from iacodwa_gym.maps.grid import MapError, OccupancyGrid
 from iacodwa_gym.maps.io import load_map
 from iacodwa_gym.maps.lazy_geodesic import LazyGeodesicField
-from iacodwa_gym.metrics import crowd_metrics, trajectory_metrics
-from iacodwa_gym.movers import Crowd
-from iacodwa_gym.movers.suites import get_suite, world_movers, world_of_seed
+from iacodwa_gym.metrics import trajectory_metrics
+from iacodwa_gym.moving_world import EnvMovers
 from iacodwa_gym.observations import OBSERVATIONS
 from iacodwa_gym.physics import (
     ContactMonitor,
     DiffDriveBody,
-    MoverBodies,
     StaticWorld,
     merge_rectangles,
 )
 from iacodwa_gym.registration import ENV_ID
 from iacodwa_gym.rendering import RENDER_MODES, FrameState, Renderer
 from iacodwa_gym.robot import RobotPreset, accelerate, action_to_command
-from iacodwa_gym.sensors import SensorConfig, cast_rays, cast_rays_circles, endpoints_into
+from iacodwa_gym.sensors import SensorConfig, cast_rays, endpoints_into
 from iacodwa_gym.site import MapSite, place
 from iacodwa_gym.validation import ConfigError, reject_unknown
 
-MOVER_TRACK_STEPS = 30  # control periods of each mover's recent track drawn in a frame
 RESET_OPTIONS = ("map", "start", "goal")
 
 
@@ -230,18 +227,9 @@ class IndoorAGVEnv(gym.Env):
         self._last_ranges = np.zeros(n)
         self._last_points = np.zeros((n, 2))
         self._last_hit = np.zeros(n, dtype=bool)
-        # Moving obstacles (docs/CROWDS.md): None without people or scripted movers, so a
-        # static world runs exactly the code it always ran. The log holds every mover's
-        # position at reset and after each control period (metrics, tracks, copies).
-        self._crowd = Crowd(cfg.people_spec, cfg.movers, self.dt) if cfg.has_movers else None
-        # A suite with fixed worlds (docs/CROWDS.md, "Suites") replaces the movers at each reset.
-        self._suite = get_suite(cfg.suite) if cfg.suite is not None else None
-        self._world_id: int | None = None
-        self._mover_bodies: MoverBodies | None = None
-        self._mover_world: StaticWorld | None = None
-        self._mover_log: list[np.ndarray] = []
-        self._mover_vel_log: list[np.ndarray] = []
-        self._mover_hit = False
+        # Moving obstacles (docs/CROWDS.md): inactive without people or scripted movers, so a
+        # static world runs exactly the code it always ran.
+        self._movers = EnvMovers(cfg, self.dt)
         self.max_steps = 0
         self.steps = 0
 
@@ -298,18 +286,8 @@ class IndoorAGVEnv(gym.Env):
         self._cells = grid.cells
         self._res = grid.resolution
         self._ox, self._oy = grid.origin
-        if self._suite is not None and self._suite.worlds:
-            # The seed picks the world (seed % worlds); np_random the movers' phases.
-            self._world_id = world_of_seed(self._suite, seed, rng)
-            specs = world_movers(self._suite, self._world_id, rng)
-            self._crowd = Crowd(cfg.people_spec, specs, self.dt)
-        if self._crowd is not None:
-            # The movers' own generator, seeded from np_random (drawn only with movers).
-            crowd_rng = np.random.default_rng(int(rng.integers(2**63)))
-            self._crowd.reset(grid, crowd_rng, tuple(self.start), tuple(self.goal), radius)
-            self._mover_log = [self._crowd.pos.copy()]
-            self._mover_vel_log = []
-            self._mover_hit = False
+        # A suite's world: seed % worlds; the movers' phases and generator from np_random.
+        self._movers.reset(grid, seed, rng, tuple(self.start), tuple(self.goal), radius)
         self._build_space(grid, (self.start[0], self.start[1], theta))
         self._start_pose = (self.start[0], self.start[1], theta)
         self._drive_log = []
@@ -347,10 +325,10 @@ class IndoorAGVEnv(gym.Env):
             "scan_points": self._last_points,
             "scan_hit": self._last_hit,
         }
-        if self._crowd is not None and cfg.observe_movers:
-            info["movers"] = self._crowd.state()
-        if self._world_id is not None:
-            info["suite_world"] = self._world_id
+        if self._movers.active and cfg.observe_movers:
+            info["movers"] = self._movers.crowd.state()
+        if self._movers.world_id is not None:
+            info["suite_world"] = self._movers.world_id
         if self.render_mode == "human":
             self.render()
         return obs, info
@@ -383,7 +361,7 @@ class IndoorAGVEnv(gym.Env):
     def _build_space(self, grid: OccupancyGrid, pose: tuple[float, float, float]) -> None:
         if self._rect_cache is None or self._rect_cache[0] is not grid:
             self._rect_cache = (grid, merge_rectangles(grid.cells))
-        if self._crowd is None:
+        if not self._movers.active:
             # The static boxes are built once per map; a reset only replaces the robot.
             if self._world is None or self._world.grid is not grid:
                 self._world = StaticWorld(grid, self._rect_cache[1])
@@ -393,15 +371,10 @@ class IndoorAGVEnv(gym.Env):
         # With movers: a world of this env's own (never shared with other robots), kept across
         # resets; a reset replaces the robot and the movers (removed, then added in the same
         # order, so the space holds what a fresh one would).
-        world = self._mover_world
-        if world is None or world.grid is not grid:
-            world = self._mover_world = StaticWorld(grid, self._rect_cache[1])
-            self._mover_bodies = None
-        if self._mover_bodies is not None:
-            self._mover_bodies.remove()
+        world = self._movers.world_for(grid, self._rect_cache[1])
         self._agent, self._contacts = world.place(0, self.robot, pose)
         self.space, self.n_static_shapes = world.space, world.n_static
-        self._mover_bodies = MoverBodies(self.space, self._mover_log[0], self._crowd.radius)
+        self._movers.add_bodies()
 
     # ----------------------------------------------------------------- step
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
@@ -474,12 +447,9 @@ class IndoorAGVEnv(gym.Env):
         space = self.space
         dts = self._dt_sub
         self._drive_log.append((v_phys, w_phys))
-        crowd = self._crowd
-        if crowd is not None:
-            # The movers decide on the robot as it is now; pymunk moves them over the period.
-            x0, y0, th0 = self._traj[-1]
-            crowd.step((x0, y0), (self._v * math.cos(th0), self._v * math.sin(th0)), robot.radius)
-            self._mover_bodies.move(crowd.vel)
+        movers = self._movers if self._movers.active else None
+        if movers is not None:
+            movers.decide(self._traj[-1], self._v, robot.radius)
         for _ in range(self._substeps):
             agent.drive(v_phys, w_phys)
             space.step(dts)
@@ -487,11 +457,8 @@ class IndoorAGVEnv(gym.Env):
         pos = body.position
         pose = (pos.x, pos.y, _wrap(body.angle))
         collided = self._contacts.take()
-        if crowd is not None:
-            self._mover_log.append(crowd.pos)  # a new array every period
-            self._mover_vel_log.append(crowd.vel)
-            self._mover_hit = self._mover_bodies.contacts.take()
-            collided = collided or self._mover_hit
+        if movers is not None:
+            collided = movers.after_period() or collided
         if collided:
             # Stalled against a wall: the wheels turn no faster than the body moves.
             self._collisions += 1
@@ -542,10 +509,8 @@ class IndoorAGVEnv(gym.Env):
             "scan_points": self._last_points,
             "scan_hit": self._last_hit,
         }
-        if self._crowd is not None:
-            info["mover_collision"] = self._mover_hit
-            if self.config.observe_movers:
-                info["movers"] = self._crowd.state()
+        if self._movers.active:
+            info.update(self._movers.step_info(self.config.observe_movers))
         return info
 
     def _end_info(self, info: dict[str, Any], reached: bool, collided: bool) -> None:
@@ -561,23 +526,11 @@ class IndoorAGVEnv(gym.Env):
             reason,
             collisions=self._collisions,
         )
-        if self._crowd is not None:
+        if self._movers.active:
             reference = self._geo.at(self.start[0], self.start[1])
             info["metrics"].update(
-                crowd_metrics(
-                    self.trajectory,
-                    np.asarray(self._mover_log),
-                    self._crowd.radius,
-                    self.robot.radius,
-                    self.dt,
-                    reason,
-                    reference,
-                )
+                self._movers.metrics(self.trajectory, self.robot.radius, reason, reference)
             )
-            # SPL's l, the static shortest start-goal path: the BARN-style score's reference.
-            info["metrics"]["reference_length"] = float(reference)
-            if self._world_id is not None:
-                info["metrics"]["suite_world"] = self._world_id
 
     def _observe(self, pose: tuple[float, float, float]) -> Any:
         """Scan at ``pose`` (noise drawn from np_random), keep it for info, and observe."""
@@ -596,9 +549,8 @@ class IndoorAGVEnv(gym.Env):
             self.sensor.max_range,
             ranges,
         )
-        if self._crowd is not None:
-            crowd = self._crowd
-            cast_rays_circles(x, y, theta, self._angles, crowd.pos, crowd.radius, ranges)
+        if self._movers.active:
+            self._movers.scan(x, y, theta, self._angles, ranges)
         sensor = self.sensor
         if sensor.min_range > 0:
             np.maximum(ranges, sensor.min_range, out=ranges)
@@ -685,13 +637,7 @@ class IndoorAGVEnv(gym.Env):
             overlay_path=self._overlay_path,
             overlay_nodes=self._overlay_nodes,
             caption=self._caption,
-            movers=None if self._crowd is None else self._crowd.pos.copy(),
-            mover_radii=None if self._crowd is None else self._crowd.radius.copy(),
-            mover_tracks=(
-                None
-                if self._crowd is None
-                else np.asarray(self._mover_log[-MOVER_TRACK_STEPS - 1 :])
-            ),
+            **self._movers.frame(),
         )
 
     def close(self) -> None:
@@ -709,8 +655,7 @@ class IndoorAGVEnv(gym.Env):
         state["_world"] = None
         state["_agent"] = None
         state["_contacts"] = ContactMonitor()
-        state["_mover_bodies"] = None  # rebuilt from the mover log, as the robot from its drive
-        state["_mover_world"] = None
+        # the movers' bodies: rebuilt from their log (EnvMovers.__getstate__), as the robot
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
@@ -724,10 +669,10 @@ class IndoorAGVEnv(gym.Env):
         the space, body and contacts exactly as the original's."""
         self._build_space(self.grid, self._start_pose)
         agent, space, dts = self._agent, self.space, self._dt_sub
-        bodies = self._mover_bodies
+        bodies = self._movers.bodies
         for k, (v_phys, w_phys) in enumerate(self._drive_log):
             if bodies is not None:
-                bodies.move(self._mover_vel_log[k])
+                bodies.move(self._movers.vel_log[k])
             for _ in range(self._substeps):
                 agent.drive(v_phys, w_phys)
                 space.step(dts)
