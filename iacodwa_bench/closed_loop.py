@@ -13,14 +13,13 @@ from typing import Any
 
 import numpy as np
 
-from planners.dwa import (
-    DWAPlanner,
+from planners.dwa import DWAPlanner, motion
+from planners.dwa_geometry import (
     as_point,
     as_pose,
     as_route,
     as_velocity,
     clearance_from_grid,
-    motion,
     wrap_angle,
 )
 

@@ -23,7 +23,8 @@ The algorithm is a handful of pure functions that read like the equations:
 closes the loop with the same motion model (no physics engine), for tests and quick
 experiments.
 
-The parameters are :class:`~planners.dwa_config.DWAConfig` (importable from here too).
+The parameters are :class:`~planners.dwa_config.DWAConfig`, the input checks and the
+clearances are in :mod:`planners.dwa_geometry` (both importable from here too).
 
 Units: metres, radians, seconds. A pose is (x, y, theta) in the world frame of ``maps.py``;
 a velocity is (v, omega).
@@ -38,11 +39,22 @@ from typing import Any
 
 import numpy as np
 from numba import njit
-from scipy.spatial import cKDTree
 
 from iacodwa_gym.maps import OccupancyGrid
 from iacodwa_gym.robot import window_limits
 from planners.dwa_config import DWAConfig
+from planners.dwa_geometry import (
+    as_point,
+    as_pose,
+    as_route,
+    as_scan,
+    as_velocity,
+    clearance_from_grid,
+    clearance_from_scan,
+    opt_point,
+    scan_to_world,
+    wrap_angle,
+)
 from planners.moving import as_movers, mover_clearance
 
 __all__ = [
@@ -163,69 +175,6 @@ def _rollout_into(
             out[i, k, 2] = th0 + turn * k
 
 
-# --------------------------------------------------------------------------- clearance
-def clearance_from_grid(grid: OccupancyGrid, points: Any, robot_radius: float = 0.0) -> np.ndarray:
-    """Distance from the robot's body to the nearest obstacle of a map, metres.
-
-    Looks ``points`` (..., 2) up in the grid's signed distance field (bilinear) and subtracts
-    the robot radius; <= 0 means the body touches or overlaps an obstacle (or the map's edge).
-    """
-    return grid.distance_field(points) - robot_radius
-
-
-def clearance_from_scan(scan_points: Any, points: Any, robot_radius: float = 0.0) -> np.ndarray:
-    """Distance from the robot's body to the nearest lidar hit point, metres.
-
-    Args:
-        scan_points: (M, 2) hit points in the world frame, metres (see :func:`scan_to_world`).
-        points: (..., 2) query positions.
-        robot_radius: body radius, metres.
-
-    Returns:
-        Centre distance to the nearest hit point minus the radius, shape ``points.shape[:-1]``;
-        ``inf`` everywhere when the scan holds no point.
-    """
-    q = np.asarray(points, dtype=float)
-    hits = _as_scan(scan_points)
-    if hits.shape[0] == 0:
-        return np.full(q.shape[:-1], np.inf)
-    flat = np.ascontiguousarray(q.reshape(-1, 2))
-    if hits.shape[0] > _BRUTE_FORCE_MAX:
-        d, _ = cKDTree(hits).query(flat, k=1)
-    else:
-        d = _nearest_distance(flat, np.ascontiguousarray(hits))
-    return d.reshape(q.shape[:-1]) - robot_radius
-
-
-_BRUTE_FORCE_MAX = 2048  # hit points; a k-d tree beyond that
-
-
-@njit(cache=True)
-def _nearest_distance(q: np.ndarray, hits: np.ndarray) -> np.ndarray:
-    """Distance from each query point to its nearest hit point (brute force, compiled)."""
-    out = np.empty(q.shape[0])
-    for i in range(q.shape[0]):
-        qx = q[i, 0]
-        qy = q[i, 1]
-        best = np.inf
-        for j in range(hits.shape[0]):
-            dx = hits[j, 0] - qx
-            dy = hits[j, 1] - qy
-            d2 = dx * dx + dy * dy
-            if d2 < best:
-                best = d2
-        out[i] = math.sqrt(best)
-    return out
-
-
-def scan_to_world(points_robot: Any, pose: Any) -> np.ndarray:
-    """Hit points from the robot frame (x forward, y left) to the world frame, (M, 2)."""
-    p = _as_scan(points_robot)
-    x, y, th = as_pose(pose)
-    c, s = math.cos(th), math.sin(th)
-    return np.stack([x + c * p[:, 0] - s * p[:, 1], y + s * p[:, 0] + c * p[:, 1]], axis=-1)
-
-
 # --------------------------------------------------------------------------- Va, Eq. (21)
 def admissible(
     samples: np.ndarray,
@@ -313,7 +262,7 @@ def heading_term(
         next_goal: optional key node after ``goal``.
         pass_radius: metres.
     """
-    aim, _ = _aims(trajectories, as_point(goal, "goal"), _opt_point(next_goal), pass_radius)
+    aim, _ = _aims(trajectories, as_point(goal, "goal"), opt_point(next_goal), pass_radius)
     end = trajectories[:, -1, :]
     dx = aim[:, 0] - end[:, 0]
     dy = aim[:, 1] - end[:, 1]
@@ -378,7 +327,7 @@ def key_node_term(
         pass_radius: metres.
     """
     kp = as_point(key_node, "key_node")
-    nxt = _opt_point(next_key_node)
+    nxt = opt_point(next_key_node)
     start = trajectories[0, 0, :2]
     d_se = float(np.hypot(*(kp - start)))
     if nxt is not None:
@@ -591,7 +540,7 @@ class DWAPlanner:
         samples = sample_window(window, cfg)
         traj = rollout(pose_a, samples, cfg.dt, n_steps)
         if scan_points is not None:
-            clear = clearance_from_scan(_as_scan(scan_points), traj[:, :, :2], cfg.robot_radius)
+            clear = clearance_from_scan(as_scan(scan_points), traj[:, :, :2], cfg.robot_radius)
         else:
             clear = clearance_from_grid(self.grid, traj[:, :, :2], cfg.robot_radius)
         mv = None if movers is None else as_movers(movers)
@@ -678,68 +627,3 @@ def _fallback(
         err = float(wrap_angle(math.atan2(goal[1] - pose[1], goal[0] - pose[0]) - pose[2]))
         w_des = float(np.clip(err / cfg.dt, -cfg.omega_max, cfg.omega_max))
     return float(v_lo), float(np.clip(w_des, w_lo, w_hi))
-
-
-# --------------------------------------------------------------------------- input checks
-def wrap_angle(a: Any) -> Any:
-    """Angles (radians) wrapped to [-pi, pi)."""
-    return (np.asarray(a) + math.pi) % (2.0 * math.pi) - math.pi
-
-
-def _floats(value: Any, what: str, expect: str) -> np.ndarray:
-    try:
-        return np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{what} must be {expect}, got {value!r}") from None
-
-
-def as_pose(pose: Any) -> tuple[float, float, float]:
-    """A pose (x, y, theta) as three floats; ValueError naming what is wrong."""
-    expect = "three finite numbers (x, y, theta)"
-    p = _floats(pose, "pose", expect)
-    if p.shape != (3,) or not np.isfinite(p).all():
-        raise ValueError(f"pose must be {expect}, got {pose!r}")
-    return float(p[0]), float(p[1]), float(p[2])
-
-
-def as_velocity(velocity: Any) -> tuple[float, float]:
-    """A velocity (v, omega) as two floats; ValueError naming what is wrong."""
-    expect = "two finite numbers (v, omega)"
-    p = _floats(velocity, "velocity", expect)
-    if p.shape != (2,) or not np.isfinite(p).all():
-        raise ValueError(f"velocity must be {expect}, got {velocity!r}")
-    return float(p[0]), float(p[1])
-
-
-def as_point(point: Any, what: str) -> np.ndarray:
-    """A point (x, y) as a float array; ValueError naming ``what`` is wrong."""
-    expect = "two finite numbers (x, y)"
-    p = _floats(point, what, expect)
-    if p.shape != (2,) or not np.isfinite(p).all():
-        raise ValueError(f"{what} must be {expect}, got {point!r}")
-    return p
-
-
-def _opt_point(point: Any | None) -> np.ndarray | None:
-    return None if point is None else as_point(point, "next_goal")
-
-
-def _as_scan(points: Any) -> np.ndarray:
-    p = _floats(points, "scan_points", "an (M, 2) array of hit points")
-    if p.size == 0:
-        return np.zeros((0, 2))
-    if p.ndim != 2 or p.shape[1] != 2 or not np.isfinite(p).all():
-        raise ValueError(
-            f"scan_points must be an (M, 2) array of finite hit points, got shape {p.shape}"
-        )
-    return p
-
-
-def as_route(route: Any, what: str = "route") -> np.ndarray:
-    """A route of (K >= 2, 2) key nodes as a float array; ValueError naming ``what``."""
-    p = _floats(route, what, "a (K, 2) array of key nodes")
-    if p.ndim != 2 or p.shape[1] != 2 or p.shape[0] < 2 or not np.isfinite(p).all():
-        raise ValueError(
-            f"{what} must be a (K, 2) array of K >= 2 finite points, got shape {p.shape}"
-        )
-    return p
