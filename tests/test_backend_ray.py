@@ -122,3 +122,25 @@ def test_a_worker_running_other_code_is_refused(local_ray, tmp_path, monkeypatch
         run([EpisodeSpec("random", 0, CHEAP)], store=tmp_path / "s.sqlite", backend="ray")
     with ResultStore(tmp_path / "s.sqlite") as db:
         assert db.count() == 0
+
+
+def test_rows_of_other_kinds_are_the_same_on_ray(local_ray, tmp_path):
+    """The bench scripts' own rows (references, planner runs) through both backends."""
+    from iacodwa_bench import bench_fusion, bench_planners
+
+    refs = [EpisodeSpec("references", s, {"map": "aco_classic_20x20"}) for s in (0, 1)]
+    plans = [
+        EpisodeSpec("iaco", s, {"map": "aco_classic_20x20"}, {"corner_cutting": False})
+        for s in (0, 1)
+    ]
+    for specs, fn, kind in (
+        (refs, bench_fusion.reference_row, bench_fusion.REFERENCE_KIND),
+        (plans, bench_planners.plan_row, bench_planners.PLAN_KIND),
+    ):
+        local = run(specs, store=tmp_path / "l.sqlite", episode_fn=fn, kind=kind, workers=2)
+        remote = run(specs, store=tmp_path / "r.sqlite", backend="ray", episode_fn=fn, kind=kind)
+        drop = {"wall_time_s", "time_s"}  # measured where they ran
+        assert [{k: v for k, v in e.items() if k not in drop} for e in remote.episodes] == [
+            {k: v for k, v in e.items() if k not in drop} for e in local.episodes
+        ]
+        assert remote.keys == local.keys and remote.played == 2
