@@ -33,6 +33,7 @@ from iacodwa_bench.figures import pyplot
 from iacodwa_gym.registration import ENV_ID
 from iacodwa_gym.validation import ConfigError, reject_unknown
 from iacodwa_gym.wrappers import EVAL_SEEDS, TRAIN_SEEDS, RandomMapEnv
+from planners.guidance import GuidanceConfig, GuidedObservation
 from planners.learned import (
     MODEL_FILE,
     SAFE_FILE,
@@ -54,6 +55,7 @@ __all__ = [
     "parse_config",
     "parse_env_kwargs",
     "plot_learning_curve",
+    "plot_seed_curves",
     "train",
     "with_overrides",
 ]
@@ -75,6 +77,8 @@ META_KEYS: dict[str, str] = {
     "n_eval_episodes": "episodes per evaluation",
     "checkpoint_freq": "save a checkpoint every this many steps (total over all envs)",
     "curriculum": "{start: d0, end: d1, fraction: f}: difficulty from d0 to d1 over f of the run",
+    "guidance": "{n_waypoints, spacing, window}: the guided observation (ppo-guided,"
+    " planners.guidance), or null",
 }
 REQUIRED_KEYS: tuple[str, ...] = ("n_timesteps", "policy")
 # constructor arguments the training script sets itself
@@ -108,6 +112,9 @@ class TrainConfig:
         n_eval_episodes: episodes per evaluation.
         checkpoint_freq: steps between checkpoints (total over all envs).
         curriculum: ``{"start", "end", "fraction"}`` or None.
+        guidance: the :class:`planners.guidance.GuidanceConfig` mapping: the envs are
+            wrapped in :class:`planners.guidance.GuidedObservation` (``ppo-guided``); None:
+            the env's observation as it is.
         hyperparams: the algorithm's constructor arguments, as in the YAML.
     """
 
@@ -123,6 +130,7 @@ class TrainConfig:
     n_eval_episodes: int = 20
     checkpoint_freq: int = 50_000
     curriculum: dict[str, float] | None = None
+    guidance: dict[str, Any] | None = None
     hyperparams: dict[str, Any] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
@@ -140,6 +148,8 @@ class TrainConfig:
         }
         if self.curriculum is not None:
             doc["curriculum"] = self.curriculum
+        if self.guidance is not None:
+            doc["guidance"] = self.guidance
         doc.update(self.hyperparams)
         return {self.env_id: doc}
 
@@ -182,6 +192,11 @@ def parse_config(
     curriculum = entry.get("curriculum")
     if curriculum is not None:
         curriculum = _parse_curriculum(curriculum, where)
+    guidance = entry.get("guidance")
+    if guidance is not None:
+        guidance = GuidanceConfig.from_dict(guidance, f"{where}: guidance").to_dict()
+        if policy != "MlpPolicy":
+            raise ConfigError(f"{where}: guidance needs policy MlpPolicy (the flat observation)")
     hyper = {k: v for k, v in entry.items() if k not in META_KEYS}
     _algo_kwargs(hyper, where)  # type-check now, build objects later
     return TrainConfig(
@@ -199,6 +214,7 @@ def parse_config(
             entry.get("checkpoint_freq", 50_000), "checkpoint_freq", where
         ),
         curriculum=curriculum,
+        guidance=guidance,
         hyperparams=hyper,
     )
 
@@ -319,9 +335,26 @@ def check_env_kwargs(env_kwargs: Mapping[str, Any]) -> None:
 # Training.
 
 
-def _make_env_fn(env_kwargs: dict[str, Any], seed_range: tuple[int, int]):
+def make_train_env(
+    env_kwargs: Mapping[str, Any],
+    seed_range: tuple[int, int] = TRAIN_SEEDS,
+    guidance: Mapping[str, Any] | None = None,
+) -> gym.Env:
+    """The training (or periodic evaluation) env of a config: :class:`RandomMapEnv`, in
+    :class:`planners.guidance.GuidedObservation` when the config has ``guidance``."""
+    env: gym.Env = RandomMapEnv(seed_range=seed_range, **env_kwargs)
+    if guidance is not None:
+        env = GuidedObservation(env, GuidanceConfig.from_dict(guidance))
+    return env
+
+
+def _make_env_fn(
+    env_kwargs: dict[str, Any],
+    seed_range: tuple[int, int],
+    guidance: Mapping[str, Any] | None = None,
+):
     def make() -> gym.Env:
-        return RandomMapEnv(seed_range=seed_range, **env_kwargs)
+        return make_train_env(env_kwargs, seed_range, guidance)
 
     return make
 
@@ -467,6 +500,61 @@ def plot_learning_curve(csv_path: str | Path, png_path: str | Path, title: str =
     plt.close(fig)
 
 
+def plot_seed_curves(
+    run_dirs: Sequence[str | Path | Sequence[str | Path]], png_path: str | Path, title: str = ""
+) -> dict[str, list[float]]:
+    """The held-apart success rate of several runs (seeds of one config) against timesteps:
+    each run's curve, and their mean over the timesteps all of them reached.
+
+    Args:
+        run_dirs: run directories; an entry may be a list of them, a run and its resumed
+            continuations, whose curves are joined in order.
+        png_path: the figure.
+        title: its title.
+
+    Returns:
+        ``{"timesteps": [...], "mean": [...], "min": [...], "max": [...]}`` over the common
+        evaluations.
+    """
+    plt = pyplot()
+    curves = []
+    for run in run_dirs:
+        parts = [run] if isinstance(run, (str, Path)) else list(run)
+        rows = []
+        for part in parts:
+            with (Path(part) / "learning_curve.csv").open() as f:
+                rows += list(csv.DictReader(f))
+        curves.append(
+            (
+                Path(parts[0]).name,
+                np.array([float(r["timesteps"]) for r in rows]),
+                np.array([float(r["eval_success_rate"]) for r in rows]),
+            )
+        )
+    n = min(len(t) for _, t, _ in curves)
+    t = curves[0][1][:n]
+    stack = np.stack([v[:n] for _, _, v in curves])
+    fig, ax = plt.subplots(figsize=(6, 3.6))
+    for name, ts, v in curves:
+        ax.plot(ts, v, "-", alpha=0.5, label=name)
+    ax.plot(t, stack.mean(axis=0), "k-o", label=f"mean of {len(curves)}")
+    ax.set_xlabel("timesteps")
+    ax.set_ylabel("held-apart success rate")
+    ax.set_ylim(-0.02, 1.02)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="lower right")
+    ax.set_title(title)
+    fig.tight_layout()
+    fig.savefig(png_path, dpi=90)
+    plt.close(fig)
+    return {
+        "timesteps": t.tolist(),
+        "mean": stack.mean(axis=0).tolist(),
+        "min": stack.min(axis=0).tolist(),
+        "max": stack.max(axis=0).tolist(),
+    }
+
+
 @dataclass(frozen=True)
 class TrainResult:
     """What a run did.
@@ -585,7 +673,7 @@ def train_run(
     vec_cls = SubprocVecEnv if (cfg.vec_env == "subproc" and cfg.n_envs > 1) else DummyVecEnv
     monitor = {"info_keywords": ("is_success",)}
     env = make_vec_env(
-        _make_env_fn(cfg.env_kwargs, TRAIN_SEEDS),
+        _make_env_fn(cfg.env_kwargs, TRAIN_SEEDS, cfg.guidance),
         n_envs=cfg.n_envs,
         seed=seed,
         vec_env_cls=vec_cls,
@@ -594,7 +682,7 @@ def train_run(
     )
     eval_kwargs = dict(cfg.env_kwargs, **cfg.eval_env_kwargs)
     eval_env = make_vec_env(
-        _make_env_fn(eval_kwargs, EVAL_SEEDS),
+        _make_env_fn(eval_kwargs, EVAL_SEEDS, cfg.guidance),
         n_envs=1,
         seed=seed,
         vec_env_cls=DummyVecEnv,
@@ -642,7 +730,9 @@ def train_run(
         model.save(str(last))
         if hasattr(model, "save_replay_buffer"):  # off-policy: what --resume needs to go on
             model.save_replay_buffer(str(out / "last_model_replay_buffer.pkl"))
-        export_policy(model, cfg.algo, out / "last_policy.json", {"run": str(out)})
+        export_policy(
+            model, cfg.algo, out / "last_policy.json", {"run": str(out)}, guidance=cfg.guidance
+        )
         evaluations = len(getattr(evaluator, "evaluations_timesteps", []))
         best_is_last = not (out / MODEL_FILE).exists()
         if best_is_last:  # no evaluation happened: last is the best we have
@@ -676,7 +766,9 @@ def convert_model(
     """Convert an SB3 ``.zip`` into the safe format of :mod:`planners.learned` (a ``.json``
     description and the ``.pt`` weights beside it), keeping its provenance: the source file
     and its SHA-256, the SB3 version, the model's plain entries (``num_timesteps``, ``seed``,
-    ...) and the run's ``args.json`` / ``config.yml`` when they sit beside the zip.
+    ...) and the run's ``args.json`` / ``config.yml`` when they sit beside the zip (for a
+    zip in a run's ``checkpoints/``: the run's); a guided run's ``guidance`` (its
+    ``config.yml``) goes into the description.
 
     Loading the zip unpickles it (which can run code), so ``trust`` must be True.
 
@@ -720,13 +812,24 @@ def convert_model(
     }
     for name, read in (("args.json", json.loads), ("config.yml", yaml.safe_load)):
         beside = zip_path.with_name(name)
+        if not beside.is_file() and zip_path.parent.name == "checkpoints":
+            beside = zip_path.parent.parent / name  # a checkpoint: its run's files
         if beside.is_file():
             try:
                 provenance[name] = read(beside.read_text())
             except (ValueError, yaml.YAMLError):
                 provenance[name] = None
+    entry = provenance.get("config.yml")
+    guidance = None
+    if isinstance(entry, Mapping):  # a guided run's features go with its model
+        guidance = next(
+            (e["guidance"] for e in entry.values() if isinstance(e, Mapping) and e.get("guidance")),
+            None,
+        )
     model = algo_class(algo).load(str(zip_path), device="cpu")
-    return export_policy(model, algo, out, json.loads(json.dumps(provenance, default=str)))
+    return export_policy(
+        model, algo, out, json.loads(json.dumps(provenance, default=str)), guidance=guidance
+    )
 
 
 def with_overrides(cfg: TrainConfig, **changes: Any) -> TrainConfig:

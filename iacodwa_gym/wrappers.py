@@ -15,7 +15,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.utils import seeding
 
-from iacodwa_gym.maps.generators import GENERATOR_FAMILIES, GENERATORS, generate
+from iacodwa_gym.maps.generators import GENERATOR_FAMILIES, GENERATORS, far_corners, generate
 from iacodwa_gym.maps.grid import MapError
 from iacodwa_gym.registration import ENV_ID, register_envs
 from iacodwa_gym.validation import reject_unknown
@@ -79,6 +79,11 @@ class RandomMapEnv(gym.Wrapper):
             ``[[rmin, rmax], [cmin, cmax]]`` to draw rows and columns per episode (inclusive).
         generator_kwargs: ``{family: {keyword: value}}`` passed to that family's generator.
         seed_range: ``[low, high)`` for the episode seeds.
+        corner_fraction: the share in [0, 1] of episodes (on generated maps) whose start and
+            goal are far corners instead of the generator's pair: with that probability a
+            corner is drawn and :func:`~iacodwa_gym.maps.generators.far_corners` places the
+            start near it and the goal near the opposite one (0, the default, draws nothing
+            more: the episodes are those of a wrapper without the option).
         **env_kwargs: the other IndoorAGV-v0 keywords (robot, n_beams, reward_weights, ...),
             validated by the env.
     """
@@ -89,8 +94,16 @@ class RandomMapEnv(gym.Wrapper):
         map_size: Any = 20,
         generator_kwargs: Mapping[str, Mapping[str, Any]] | None = None,
         seed_range: tuple[int, int] = TRAIN_SEEDS,
+        corner_fraction: float = 0.0,
         **env_kwargs: Any,
     ) -> None:
+        if (
+            isinstance(corner_fraction, bool)
+            or not isinstance(corner_fraction, (int, float))
+            or not 0.0 <= corner_fraction <= 1.0
+        ):
+            raise ValueError(f"corner_fraction must be a number in [0, 1], got {corner_fraction!r}")
+        self.corner_fraction = float(corner_fraction)
         low, high = (int(v) for v in seed_range)
         if not 0 <= low < high:
             raise ValueError(f"seed_range must satisfy 0 <= low < high, got {seed_range}")
@@ -153,11 +166,14 @@ class RandomMapEnv(gym.Wrapper):
                     episode_seed = int(rng.integers(*self.seed_range))
             else:
                 raise MapError(f"{self.family}: 10 seeds in a row gave no map")
+            if self.corner_fraction > 0.0 and rng.random() < self.corner_fraction:
+                corner = int(rng.integers(4))
+                pair = far_corners(opts["map"], corner, self.env.robot.radius)
+                if pair is not None:  # else the generator's own start and goal
+                    opts["start"], opts["goal"] = pair
         obs, info = self.env.reset(seed=episode_seed, options=opts or None)
         info = dict(info, family=self.family, episode_seed=episode_seed)
         return obs, info
-
-
 
 
 class RecordEpisode(gym.Wrapper):

@@ -35,9 +35,13 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from iacodwa_gym.validation import ConfigError
+from planners.guidance import Guidance, GuidanceConfig, guided_observation
 from planners.policy import Policy
 
 ALGOS: tuple[str, ...] = ("ppo", "sac")
+#: The shipped guided model's folder under ``DEFAULT_MODEL_DIR`` (a PPO model).
+GUIDED_MODEL = "ppo-guided"
 #: The shipped models: ``planners/models/<algo>/`` (package data).
 DEFAULT_MODEL_DIR = Path(str(files("planners") / "models"))
 MODEL_FILE = "best_model.zip"  # what SB3's EvalCallback writes in a run directory
@@ -265,13 +269,23 @@ def _sha256(path: Path) -> str:
 
 
 def export_policy(
-    model: Any, algo: str, json_path: str | Path, provenance: dict[str, Any] | None = None
+    model: Any,
+    algo: str,
+    json_path: str | Path,
+    provenance: dict[str, Any] | None = None,
+    guidance: dict[str, Any] | None = None,
 ) -> Path:
     """Write the policy of a loaded SB3 ``model`` in the safe format: ``json_path`` and its
-    ``.pt`` weights beside it (see the module docstring). Returns ``json_path``."""
+    ``.pt`` weights beside it (see the module docstring). Returns ``json_path``.
+
+    ``guidance``: the :class:`planners.guidance.GuidanceConfig` mapping of a model trained on
+    the guided observation (``ppo-guided``), written as the description's ``guidance`` (None:
+    the plain observation, ``"guidance": null``)."""
     import torch
 
     check_algo(algo)
+    if guidance is not None:
+        guidance = GuidanceConfig.from_dict(guidance).to_dict()
     policy = model.policy
     name = type(policy).__name__
     if name not in POLICY_CLASSES[algo]:
@@ -290,6 +304,7 @@ def export_policy(
         "action_space": _space_to_json(policy.action_space),
         "policy_kwargs": _kwargs_to_json(policy._get_constructor_parameters()),
         "normalisation": None,  # our runs use no VecNormalize: observations are in [0, 1]/[-1, 1]
+        "guidance": guidance,
         "weights": pt.name,
         "weights_sha256": _sha256(pt),
         "provenance": provenance or {},
@@ -327,6 +342,11 @@ def read_description(path: str | Path, algo: str) -> dict[str, Any]:
         )
     if doc.get("normalisation") is not None:
         raise ModelError(f"{where}: observation normalisation is not supported")
+    if doc.get("guidance") is not None:
+        try:
+            GuidanceConfig.from_dict(doc["guidance"], f"{where}: guidance")
+        except ConfigError as err:
+            raise ModelError(str(err)) from None
     if not weights_path(path).is_file():
         raise ModelError(f"{where}: its weights file {weights_path(path)} was not found")
     return doc
@@ -383,6 +403,9 @@ class LearnedPolicy(Policy):
         **load_kwargs: passed on to ``PPO.load`` / ``SAC.load`` (SB3 zips only).
     """
 
+    #: Whether the model reads the guided observation (:class:`GuidedPolicy`).
+    guided = False
+
     def __init__(
         self,
         algo: str,
@@ -408,6 +431,12 @@ class LearnedPolicy(Policy):
                 refuse_untrusted_zip(self.path, algo)
         else:
             self._description = read_description(self.path, algo)
+            if self._description.get("guidance") is not None and not self.guided:
+                raise ModelError(
+                    f"{algo} model {self.path}: it was trained on the guided observation"
+                    f" (global-path waypoints): play it as {GUIDED_MODEL}"
+                    f" (make_policy({GUIDED_MODEL!r}, model=...))"
+                )
         self._model: Any = None
         self._policy: Any = None
 
@@ -454,6 +483,11 @@ class LearnedPolicy(Policy):
             return _space_from_json(self._description.get("observation_space"), where)
         return self.model.observation_space
 
+    @property
+    def env_observation_space(self) -> gym.Space:
+        """The env observation the policy takes (the model's, for a plain model)."""
+        return self.observation_space
+
     def act(self, obs: Any) -> np.ndarray:
         """The model's action in ``[-1, 1]^2`` for one observation."""
         action, _ = self.policy.predict(obs, deterministic=self.deterministic)
@@ -471,3 +505,111 @@ class LearnedPolicy(Policy):
             observation, state=state, episode_start=episode_start, deterministic=deterministic
         )
         return np.clip(np.asarray(action, dtype=np.float32), -1.0, 1.0), state
+
+
+class GuidedPolicy(LearnedPolicy):
+    """``ppo-guided``: a PPO model that reads the env's flat observation plus the next
+    waypoints of an A* path planned on the map of ``reset``'s info
+    (:mod:`planners.guidance`, the same features as the training wrapper
+    :class:`planners.guidance.GuidedObservation`).
+
+    ``reset(obs, info)`` plans the path, ``observe(info)`` moves the robot's projection on it,
+    ``act(obs)`` feeds ``obs`` and the step's features to the model. The features' settings
+    come from the model's description (``"guidance"``), or, for a trusted SB3 zip, from the
+    ``config.yml`` beside it.
+
+    Args:
+        model: as for :class:`LearnedPolicy`; None loads the shipped
+            ``planners/models/ppo-guided/best_policy.json``.
+        **kwargs: the other :class:`LearnedPolicy` arguments (``seed``, ``deterministic``,
+            ``device``, ``trust``, SB3 load keywords).
+    """
+
+    needs_info = True
+    guided = True
+
+    def __init__(self, model: str | Path | None = None, **kwargs: Any) -> None:
+        if model is None:
+            model = DEFAULT_MODEL_DIR / GUIDED_MODEL / SAFE_FILE
+            if not Path(model).is_file():
+                raise FileNotFoundError(
+                    f"{GUIDED_MODEL} model file not found: {model} (train one: python"
+                    " scripts/train.py --algo ppo --config iacodwa_bench/configs/ppo-guided.yml)"
+                )
+        super().__init__("ppo", model=model, **kwargs)
+        where = f"{GUIDED_MODEL} model {self.path}"
+        if self._description is not None:
+            doc = self._description.get("guidance")
+        else:
+            doc = _zip_guidance(self.path)
+        if doc is None:
+            raise ModelError(
+                f"{where}: not a guided model (its description has no guidance; a plain PPO"
+                " model plays as ppo)"
+            )
+        try:
+            self.guidance_config = GuidanceConfig.from_dict(doc, f"{where}: guidance")
+        except ConfigError as err:
+            raise ModelError(str(err)) from None
+        self.guidance = Guidance(self.guidance_config)
+        self._features: np.ndarray | None = None
+
+    @property
+    def env_observation_space(self) -> gym.Space:
+        """The env's flat observation: the model's space less the waypoint features."""
+        space = self.observation_space
+        k = self.guidance_config.size
+        return gym.spaces.Box(space.low[:-k], space.high[:-k], dtype=space.dtype)
+
+    def reset(self, obs: Any, info: dict[str, Any]) -> None:
+        """Plan the episode's global path on ``info``'s map."""
+        super().reset(obs, info)
+        self._features = self.guidance.reset(info)
+        self.global_path = self.guidance.path
+
+    def observe(self, info: dict[str, Any]) -> None:
+        """Take the step's pose and move the projection on the path."""
+        super().observe(info)
+        self._features = self.guidance.update(info["pose"])
+
+    def model_input(self, obs: Any) -> np.ndarray:
+        """The model's input for the env's observation ``obs``."""
+        if self._features is None:
+            raise RuntimeError(
+                f"{GUIDED_MODEL}: act before reset: call policy.reset(obs, info) after every"
+                " env.reset and policy.observe(info) after every env.step"
+            )
+        return guided_observation(obs, self._features)
+
+    def act(self, obs: Any) -> np.ndarray:
+        """The model's action for ``obs`` and the step's waypoints, in ``[-1, 1]^2``."""
+        return super().act(self.model_input(obs))
+
+    def predict(
+        self,
+        observation: Any,
+        state: Any = None,
+        episode_start: Any = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, Any]:
+        """One env (a batch of one at most): the features belong to one episode."""
+        return Policy.predict(self, observation, state, episode_start, deterministic)
+
+
+def _zip_guidance(path: Path) -> Any:
+    """The ``guidance`` of the run's ``config.yml`` beside an SB3 zip (None if none)."""
+    import yaml
+
+    cfg = path.with_name("config.yml")
+    if not cfg.is_file():
+        return None
+    try:
+        doc = yaml.safe_load(cfg.read_text())
+    except yaml.YAMLError:
+        return None
+    if not isinstance(doc, dict):
+        return None
+    for entry in doc.values():
+        if isinstance(entry, dict) and entry.get("guidance") is not None:
+            return entry["guidance"]
+    return None

@@ -13,7 +13,7 @@ from typing import Any
 
 from iacodwa_gym.validation import reject_unknown
 from planners.fusion import make_fusion_policy
-from planners.learned import LearnedPolicy
+from planners.learned import GuidedPolicy, LearnedPolicy
 from planners.policy import Policy, PolicyFeed, RandomPolicy
 
 __all__ = [
@@ -52,6 +52,7 @@ POLICIES: dict[str, Callable[..., Policy]] = {
     "theta-dwa": _fusion("theta-dwa"),
     "ppo": _learned("ppo"),
     "sac": _learned("sac"),
+    "ppo-guided": GuidedPolicy,
 }
 
 DESCRIPTIONS: dict[str, str] = {
@@ -65,6 +66,8 @@ DESCRIPTIONS: dict[str, str] = {
     "theta-dwa": "ours: Theta*, tracked by the IDWA with our refinements",
     "ppo": "ours: a PPO model (--model; default: the shipped planners/models/ppo)",
     "sac": "ours: a SAC model (--model; default: the shipped planners/models/sac)",
+    "ppo-guided": "ours: a PPO local planner fed the next waypoints of an A* path on the reset"
+    " map (--model; default: the shipped planners/models/ppo-guided)",
 }
 
 
@@ -86,4 +89,5 @@ ORIGIN: dict[str, str] = {
     "theta-dwa": "ours",
     "ppo": "ours",
     "sac": "ours",
+    "ppo-guided": "ours",
 }

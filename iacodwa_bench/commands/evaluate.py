@@ -28,7 +28,7 @@ from iacodwa_bench.cli import (
     positive_int,
 )
 from iacodwa_bench.cli_help import HelpFormatter
-from iacodwa_bench.evaluation import EpisodesLost, EpisodeSpec, format_table
+from iacodwa_bench.evaluation import LEARNED_POLICIES, EpisodesLost, EpisodeSpec, format_table
 from iacodwa_bench.figures import plot_episodes, record_video
 from iacodwa_bench.outputs import (
     OutputError,
@@ -302,7 +302,7 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-LEARNED = ("ppo", "sac")
+LEARNED = LEARNED_POLICIES
 STORE_SUFFIX = ".sqlite"
 
 
@@ -354,7 +354,7 @@ def _check_model(name: str, model: Path | None, trust: bool, env_kwargs: dict[st
     policy = make_policy(name, model=model, trust=trust)
     env = gym.make(ENV_ID, **env_kwargs)
     try:
-        want, got = policy.observation_space, env.observation_space
+        want, got = policy.env_observation_space, env.observation_space
     finally:
         env.close()
     if want != got:
@@ -368,4 +368,3 @@ def _check_model(name: str, model: Path | None, trust: bool, env_kwargs: dict[st
             f" gives {short(got)} (observation={env_kwargs.get('observation', 'flat')!r}); the"
             " learned policies take observation='flat'"
         )
-

@@ -2,6 +2,7 @@
 
     python scripts/train.py --algo ppo --timesteps 300000 --n-envs 2 --out runs/ppo
     python scripts/train.py --algo sac --env-kwargs map=caves map_size=20 --out runs/sac
+    python scripts/train.py --algo ppo --config iacodwa_bench/configs/ppo-guided.yml --out runs/pg
     python scripts/train.py --algo ppo --resume runs/ppo/last_model.zip --timesteps 100000 \
         --out runs/ppo
 
