@@ -9,7 +9,8 @@ from typing import Any
 import numpy as np
 
 from iacodwa_bench.evaluation import EpisodeSpec
-from iacodwa_gym.maps.generators import GENERATOR_FAMILIES, far_corners, generate
+from iacodwa_gym.maps.corners import far_corners
+from iacodwa_gym.maps.generators import GENERATOR_FAMILIES, generate
 from iacodwa_gym.robot import get_preset
 
 
@@ -26,7 +27,7 @@ def far_corner_specs(
     Per family, size n (an n x n map) and seed: the map ``generate(family,
     np.random.default_rng(seed), size=n)`` (small seeds: below the training and periodic
     evaluation ranges, so no training map), its start near corner ``seed % 4`` and its goal
-    near the opposite one (:func:`iacodwa_gym.maps.generators.far_corners`, for the robot's
+    near the opposite one (:func:`iacodwa_gym.maps.corners.far_corners`, for the robot's
     radius); the env's own seed is the seed too (it draws the heading).
 
     Args:

@@ -15,7 +15,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.utils import seeding
 
-from iacodwa_gym.maps.generators import GENERATOR_FAMILIES, GENERATORS, far_corners, generate
+from iacodwa_gym.maps.corners import far_corners
+from iacodwa_gym.maps.generators import GENERATOR_FAMILIES, GENERATORS, generate
 from iacodwa_gym.maps.grid import MapError
 from iacodwa_gym.registration import ENV_ID, register_envs
 from iacodwa_gym.validation import reject_unknown
@@ -81,7 +82,7 @@ class RandomMapEnv(gym.Wrapper):
         seed_range: ``[low, high)`` for the episode seeds.
         corner_fraction: the share in [0, 1] of episodes (on generated maps) whose start and
             goal are far corners instead of the generator's pair: with that probability a
-            corner is drawn and :func:`~iacodwa_gym.maps.generators.far_corners` places the
+            corner is drawn and :func:`~iacodwa_gym.maps.corners.far_corners` places the
             start near it and the goal near the opposite one (0, the default, draws nothing
             more: the episodes are those of a wrapper without the option).
         **env_kwargs: the other IndoorAGV-v0 keywords (robot, n_beams, reward_weights, ...),

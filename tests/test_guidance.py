@@ -15,7 +15,8 @@ from hypothesis import strategies as st
 
 import iacodwa_gym  # noqa: F401  (registers IndoorAGV-v0)
 from iacodwa_gym.maps import OccupancyGrid
-from iacodwa_gym.maps.generators import far_corners, generate
+from iacodwa_gym.maps.corners import far_corners
+from iacodwa_gym.maps.generators import generate
 from iacodwa_gym.maps.grid import MapError
 from iacodwa_gym.robot import get_preset
 from iacodwa_gym.validation import ConfigError
