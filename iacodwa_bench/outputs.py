@@ -45,16 +45,25 @@ def check_output(path: Path, option: str, force: bool = False) -> None:
 @contextlib.contextmanager
 def atomic_path(path: Path) -> Iterator[Path]:
     """A temporary path beside ``path`` (same suffix) that replaces ``path`` when the block
-    succeeds (``os.replace``); on an error it is removed and ``path`` is left as it was."""
+    succeeds (``os.replace``); on an error it is removed and ``path`` is left as it was. The
+    result has the permissions of a file ``open`` creates (0666 less the umask), not
+    ``mkstemp``'s private 0600."""
     path = Path(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent)
     os.close(fd)
     try:
         yield Path(tmp)
+        os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
 
 
 def atomic_write_text(path: Path, text: str) -> None:

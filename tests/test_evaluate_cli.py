@@ -523,3 +523,21 @@ def test_help_documents_the_exit_codes(capsys):
         evaluate.main(["--help"])
     out = capsys.readouterr().out
     assert "exit status:" in out and "0  done" in out and "2  bad input" in out
+
+
+def test_atomic_outputs_are_readable_like_plain_files_and_keep_the_old_on_error(tmp_path):
+    import os
+
+    from iacodwa_bench.outputs import atomic_path, atomic_write_text
+
+    old = os.umask(0o022)
+    try:
+        atomic_write_text(tmp_path / "a.json", "{}")
+    finally:
+        os.umask(old)
+    assert (tmp_path / "a.json").stat().st_mode & 0o777 == 0o644
+    with pytest.raises(RuntimeError), atomic_path(tmp_path / "a.json") as tmp:
+        tmp.write_text("half")
+        raise RuntimeError("crash")
+    assert (tmp_path / "a.json").read_text() == "{}"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.json"]
