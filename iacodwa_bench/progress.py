@@ -72,9 +72,7 @@ class Progress:
         if enabled and use_bar:
             from tqdm import tqdm
 
-            self._bar = tqdm(
-                total=total, desc=desc, file=self.stream, leave=False, initial=initial
-            )
+            self._bar = tqdm(total=total, desc=desc, file=self.stream, leave=False, initial=initial)
 
     def update(self, n: int = 1, note: str = "") -> None:
         """``n`` more items are done; ``note`` describes the last one (e.g. its result)."""

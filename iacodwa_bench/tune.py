@@ -81,9 +81,7 @@ def held_apart_specs(cfg: TrainConfig, model: Path, episodes: int) -> list[Episo
         kwargs = dict(env, map=families[j % len(families)])
         if size is not None:
             kwargs["map_size"] = _middle(size, j % len(families))
-        specs.append(
-            EpisodeSpec(cfg.algo, j, kwargs, {"model": str(model), "trust": True})
-        )
+        specs.append(EpisodeSpec(cfg.algo, j, kwargs, {"model": str(model), "trust": True}))
     return specs
 
 

@@ -144,8 +144,9 @@ class Renderer:
                     d.line([tuple(p) for p in self.px(tracks[:, k])], fill=(150, 120, 200), width=1)
             for (mx, my), r in zip(self.px(frame.movers), frame.mover_radii):
                 rm = max(2.0, float(r) * m)
-                d.ellipse([mx - rm, my - rm, mx + rm, my + rm], fill=(120, 80, 190),
-                          outline=(60, 30, 110))
+                d.ellipse(
+                    [mx - rm, my - rm, mx + rm, my + rm], fill=(120, 80, 190), outline=(60, 30, 110)
+                )
         # Goal with its tolerance.
         gx, gy = self.px(frame.goal)[0]
         rt = max(3.0, frame.goal_tolerance * m)

@@ -130,4 +130,3 @@ def test_too_narrow_or_too_close_is_a_status_not_a_crash():
 def test_bad_radius_is_named():
     with pytest.raises(ValueError, match="radius"):
         make_planner("visibility", radius=-0.1)
-

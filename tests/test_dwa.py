@@ -385,8 +385,6 @@ def test_planner_needs_obstacles_and_right_types():
     assert DWAPlanner(DWAConfig()).step((5, 5, 0), (0.2, 0), (15, 5), scan_points=wall).ok
 
 
-
-
 # --------------------------------------------------------------------------- fusion-layer knobs
 def test_braking_admissibility_allows_a_far_contact_that_braking_avoids():
     # A wall at x = 11 and a robot at x = 8 heading for it: 1 m/s for 3 s hits it at ~2.8 m.

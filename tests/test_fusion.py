@@ -372,9 +372,7 @@ def test_iacodwa_plus_turns_less_than_the_aco_path(map_name):
     ia = [run_episode(EpisodeSpec("iacodwa-plus", s, {"map": map_name})) for s in (0, 1)]
     assert all(e["reason"] == "goal" for e in ia)
     grid = load_map(map_name)
-    aco = [
-        make_planner("aco", seed=s).plan(grid, grid.meta.start, grid.meta.goal) for s in (0, 1)
-    ]
+    aco = [make_planner("aco", seed=s).plan(grid, grid.meta.start, grid.meta.goal) for s in (0, 1)]
     assert np.mean([e["turns"] for e in ia]) < np.mean([r.turns for r in aco])
 
 
@@ -468,4 +466,3 @@ def test_turning_on_the_spot_gives_up_when_the_heading_does_not_change():
     # (a re-plan, which tries once more) and, once re-plans are used up, it drives on.
     assert aligning[0] and not aligning[-1]
     assert policy.replans == policy.config.max_replans
-

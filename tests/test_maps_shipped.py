@@ -94,4 +94,3 @@ def test_indoor_lab_is_a_ros_map_reproducible_from_its_seed(tmp_path: Path) -> N
     write_indoor_lab(tmp_path)
     for name in ("indoor_lab.pgm", "indoor_lab.yaml", "indoor_lab.meta.yaml"):
         assert (tmp_path / name).read_bytes() == (Path(SHIPPED_MAPS_DIR) / name).read_bytes()
-

@@ -182,7 +182,8 @@ def test_quick_claims_quote_the_article(quick: Path) -> None:
         mine = next(
             r
             for r in rows
-            if r["table"] == "table3" and r["claim"] == "length_vs_aco_pct"
+            if r["table"] == "table3"
+            and r["claim"] == "length_vs_aco_pct"
             and r["policy"] == policy
         )
         aco, ours = _num(t3["ACO"]["path_length_best"]), _num(t3[label]["path_length_best"])

@@ -22,9 +22,7 @@ def test_random_map_env_is_a_wrapper_with_the_same_episodes_as_before():
     for ep in range(2):
         obs, info = env.reset(seed=11 + ep)
         h.update(obs.tobytes())
-        h.update(
-            repr((info["family"], info["episode_seed"], info["start"], info["goal"])).encode()
-        )
+        h.update(repr((info["family"], info["episode_seed"], info["start"], info["goal"])).encode())
         for _ in range(5):
             obs, r, _, _, info = env.step(np.array([1.0, 0.3], np.float32))
             h.update(obs.tobytes())

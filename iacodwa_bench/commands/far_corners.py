@@ -172,8 +172,7 @@ def main(argv: list[str] | None = None) -> int:
     print(text)
     if args.json is not None:
         scalars = [
-            {k: v for k, v in e.items() if isinstance(v, (int, float, str, bool))}
-            for e in episodes
+            {k: v for k, v in e.items() if isinstance(v, (int, float, str, bool))} for e in episodes
         ]
         args.json.parent.mkdir(parents=True, exist_ok=True)
         doc = {"argv": argv, "rows": rows, "episodes": scalars}

@@ -115,7 +115,6 @@ def _load(spec: str) -> Any:
     return load_map(spec)
 
 
-
 def _failed_runs_and_outputs(report: dict[str, Any], grid: Any, args: argparse.Namespace) -> None:
     """Print the runs that found no path, then write the ``--json`` and ``--plot`` outputs."""
     for r in report["runs"]:
@@ -126,6 +125,7 @@ def _failed_runs_and_outputs(report: dict[str, Any], grid: Any, args: argparse.N
     if args.plot:
         with atomic_path(args.plot) as tmp:
             plot_report(grid, report, tmp)
+
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit status."""

@@ -61,9 +61,7 @@ def speed_benchmark(cfg: ReproConfig) -> dict[str, Any]:
         return {"skipped": f"scripts/benchmark.py failed: {type(err).__name__}: {err}"}
     target.write_text(json.dumps(report, indent=2) + "\n")
     command = "python scripts/benchmark.py" + (" --quick" if cfg.quick else "")
-    text = f"Command: `{command}` (run by `{cfg.command}`)\n\n" + speed_markdown(
-        report, cpu_name()
-    )
+    text = f"Command: `{command}` (run by `{cfg.command}`)\n\n" + speed_markdown(report, cpu_name())
     (folder / "speed.md").write_text(text)
     return {
         "suites": [k for k in report if k not in ("machine", "started")],

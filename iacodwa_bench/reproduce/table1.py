@@ -26,9 +26,7 @@ TABLE1_ROWS: tuple[tuple[str, str], ...] = (
 )
 
 
-def run_table1(
-    grid: Any, start: Any, goal: Any, runs: int, seed: int
-) -> dict[str, dict[str, Any]]:
+def run_table1(grid: Any, start: Any, goal: Any, runs: int, seed: int) -> dict[str, dict[str, Any]]:
     """Per row of ``TABLE1_ROWS``: :func:`iacodwa_bench.trials.run_trials` with ``runs``
     seeds from ``seed``, serially (the computing-time column is wall time per query)."""
     return {

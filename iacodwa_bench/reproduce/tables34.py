@@ -323,8 +323,7 @@ def headline_claims(cfg: ReproConfig, fusion: dict[str, dict[str, Any]]) -> dict
         aco, other = rows["ACO"], rows["ACO-DWA ([35] stand-in)"]
         paper = PAPER_CLAIMS[table]
         per_policy = {
-            policy: _claims(pct, rows[label], aco, other)
-            for policy, label in CLAIMED.items()
+            policy: _claims(pct, rows[label], aco, other) for policy, label in CLAIMED.items()
         }
         out[table] = {
             policy: {
