@@ -40,7 +40,7 @@ class EpisodeSpec:
 
 
 #: The learned policies, whose loaded model an :class:`EpisodePlayer` keeps between episodes.
-LEARNED_POLICIES = ("ppo", "sac", "ppo-guided")
+LEARNED_POLICIES = ("ppo", "sac", "recurrent-ppo", "ppo-guided")
 
 
 def run_episode(spec: EpisodeSpec, policy: Any = None) -> dict[str, Any]:

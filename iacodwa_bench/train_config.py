@@ -43,7 +43,7 @@ DEFAULT_CONFIG_DIR = Path(str(files("iacodwa_bench") / "configs"))
 #: Keys of an iacodwa_bench/configs/<algo>.yml entry that are not algorithm constructor arguments.
 META_KEYS: dict[str, str] = {
     "n_timesteps": "total environment steps (int > 0)",
-    "policy": "SB3 policy name: MlpPolicy or MultiInputPolicy",
+    "policy": "SB3 policy name: MlpPolicy or MultiInputPolicy (recurrent-ppo: MlpLstmPolicy)",
     "n_envs": "parallel training envs (int > 0)",
     "vec_env": "subproc or dummy",
     "env_kwargs": "IndoorAGV-v0 keywords for training (map may be 'mixed' or a list)",
@@ -56,6 +56,12 @@ META_KEYS: dict[str, str] = {
     " planners.guidance), or null",
 }
 REQUIRED_KEYS: tuple[str, ...] = ("n_timesteps", "policy")
+#: The SB3 policy names a config may give, per algo.
+POLICY_NAMES: dict[str, tuple[str, ...]] = {
+    "ppo": ("MlpPolicy", "MultiInputPolicy"),
+    "sac": ("MlpPolicy", "MultiInputPolicy"),
+    "recurrent-ppo": ("MlpLstmPolicy", "MultiInputLstmPolicy"),
+}
 # constructor arguments the training script sets itself
 _RESERVED = {
     "self",
@@ -75,7 +81,7 @@ class TrainConfig:
     """One validated iacodwa_bench/configs/<algo>.yml entry.
 
     Attributes:
-        algo: ``"ppo"`` or ``"sac"``.
+        algo: one of ``planners.learned.ALGOS``.
         env_id: the entry's key.
         n_timesteps: total environment steps.
         policy: SB3 policy name.
@@ -156,8 +162,10 @@ def parse_config(
     if missing:
         raise ConfigError(f"{where}: missing required key(s) {', '.join(map(repr, missing))}")
     policy = entry["policy"]
-    if policy not in ("MlpPolicy", "MultiInputPolicy"):
-        raise ConfigError(f"{where}: policy must be MlpPolicy or MultiInputPolicy, got {policy!r}")
+    valid = POLICY_NAMES[algo]
+    if policy not in valid:
+        names = " or ".join(valid)
+        raise ConfigError(f"{where}: policy must be {names} for {algo}, got {policy!r}")
     vec_env = entry.get("vec_env", "subproc")
     if vec_env not in ("subproc", "dummy"):
         raise ConfigError(f"{where}: vec_env must be 'subproc' or 'dummy', got {vec_env!r}")

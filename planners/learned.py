@@ -1,8 +1,10 @@
-"""Learned baselines: a PPO or SAC model (stable-baselines3) trained on IndoorAGV-v0, played
-as a :class:`planners.policy.Policy` (``LearnedPolicy``).
+"""Learned baselines: a PPO or SAC model (stable-baselines3), or a RecurrentPPO one (sb3-contrib,
+an LSTM policy), trained on IndoorAGV-v0, played as a :class:`planners.policy.Policy`
+(``LearnedPolicy``).
 
-torch and SB3 are imported only when a model is loaded (``import planners`` never pulls them
-in). The training itself is the harness's (``iacodwa_bench.training``, ``scripts/train.py``).
+torch, SB3 and sb3-contrib are imported only when a model is loaded (``import planners`` never
+pulls them in). The training itself is the harness's (``iacodwa_bench.training``,
+``scripts/train.py``).
 
 Model files (docs/RL.md, docs/RELIABILITY.md). An SB3 ``.zip`` holds pickled objects (its
 ``data`` entry), and unpickling a stranger's file can run any code; so the models are kept in
@@ -39,7 +41,9 @@ from iacodwa_gym.validation import ConfigError
 from planners.guidance import Guidance, GuidanceConfig, guided_observation
 from planners.policy import Policy
 
-ALGOS: tuple[str, ...] = ("ppo", "sac")
+ALGOS: tuple[str, ...] = ("ppo", "sac", "recurrent-ppo")
+#: The algos whose policy keeps a state across the steps of an episode (an LSTM's).
+RECURRENT_ALGOS: tuple[str, ...] = ("recurrent-ppo",)
 #: The shipped guided model's folder under ``DEFAULT_MODEL_DIR`` (a PPO model).
 GUIDED_MODEL = "ppo-guided"
 #: The shipped models: ``planners/models/<algo>/`` (package data).
@@ -61,11 +65,18 @@ POLICY_CLASSES: dict[str, dict[str, tuple[str, str]]] = {
         "SACPolicy": ("stable_baselines3.sac.policies", "SACPolicy"),
         "MultiInputPolicy": ("stable_baselines3.sac.policies", "MultiInputPolicy"),
     },
+    "recurrent-ppo": {
+        "RecurrentActorCriticPolicy": (
+            "sb3_contrib.common.recurrent.policies",
+            "RecurrentActorCriticPolicy",
+        ),
+    },
 }
 #: The module of the policy class in an SB3 zip's ``data``, per algo.
 _ZIP_POLICY_MODULES = {
     "ppo": "stable_baselines3.common.policies",
     "sac": "stable_baselines3.sac.policies",
+    "recurrent-ppo": "sb3_contrib.common.recurrent.policies",
 }
 #: Classes a description may name in the policy keywords, by keyword (looked up by name).
 _CLASS_KEYWORDS: dict[str, tuple[str, tuple[str, ...]]] = {
@@ -101,6 +112,14 @@ def check_algo(algo: str) -> str:
 def algo_class(algo: str) -> Any:
     """The SB3 class of ``algo`` (imported here, on first use: SB3 pulls in torch)."""
     check_algo(algo)
+    if algo == "recurrent-ppo":
+        try:
+            from sb3_contrib import RecurrentPPO
+        except ImportError:
+            raise ModuleNotFoundError(
+                "recurrent-ppo needs sb3-contrib: python -m pip install -e '.[rl]'"
+            ) from None
+        return RecurrentPPO
     from stable_baselines3 import PPO, SAC
 
     return {"ppo": PPO, "sac": SAC}[algo]
@@ -264,6 +283,24 @@ def _kwargs_from_json(doc: Any, where: str) -> dict[str, Any]:
     return out
 
 
+#: RecurrentActorCriticPolicy keywords that its ``_get_constructor_parameters`` leaves out
+#: (sb3-contrib 2.x); taken from the model's ``policy_kwargs`` instead.
+_LSTM_KEYWORDS = ("lstm_hidden_size", "n_lstm_layers", "shared_lstm", "enable_critic_lstm")
+
+
+def _constructor_kwargs(model: Any) -> dict[str, Any]:
+    """What rebuilds ``model.policy``: SB3's constructor parameters, plus the LSTM's sizes for
+    a recurrent policy (refused when it was built with ``lstm_kwargs``, which the safe format
+    does not describe)."""
+    kwargs = dict(model.policy._get_constructor_parameters())
+    if hasattr(model.policy, "lstm_actor"):
+        given = dict(getattr(model, "policy_kwargs", None) or {})
+        if given.get("lstm_kwargs"):
+            raise ModelError("cannot export a recurrent policy built with lstm_kwargs")
+        kwargs.update({k: given[k] for k in _LSTM_KEYWORDS if k in given})
+    return kwargs
+
+
 def _sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
@@ -302,7 +339,7 @@ def export_policy(
         "policy_class": name,
         "observation_space": _space_to_json(policy.observation_space),
         "action_space": _space_to_json(policy.action_space),
-        "policy_kwargs": _kwargs_to_json(policy._get_constructor_parameters()),
+        "policy_kwargs": _kwargs_to_json(_constructor_kwargs(model)),
         "normalisation": None,  # our runs use no VecNormalize: observations are in [0, 1]/[-1, 1]
         "guidance": guidance,
         "weights": pt.name,
@@ -383,14 +420,16 @@ def load_safe_policy(path: str | Path, algo: str, device: str = "cpu") -> Any:
 
 
 class LearnedPolicy(Policy):
-    """A trained SB3 policy: ``act(obs)`` is ``policy.predict(obs, deterministic)``.
+    """A trained SB3 policy: ``act(obs)`` is ``policy.predict(obs, deterministic)``; for a
+    recurrent model (``recurrent-ppo``) the LSTM state is carried from step to step and
+    started afresh by ``reset`` (SB3's ``episode_start``).
 
     The file is checked when the policy is built (a clear ``FileNotFoundError`` naming the
     path; a ``ModelError`` for a malformed description, another algo's model, or an SB3 zip
     without ``trust``); the weights, and torch with them, are loaded on first use.
 
     Args:
-        algo: ``"ppo"`` or ``"sac"``.
+        algo: ``"ppo"``, ``"sac"`` or ``"recurrent-ppo"``.
         model: a safe description ``.json`` (weights in the ``.pt`` beside it), a run
             directory with ``best_policy.json`` (or ``best_model.zip``), or an SB3 ``.zip``
             (only with ``trust=True``); None loads the shipped
@@ -439,6 +478,9 @@ class LearnedPolicy(Policy):
                 )
         self._model: Any = None
         self._policy: Any = None
+        self.recurrent = algo in RECURRENT_ALGOS
+        self._state: Any = None
+        self._episode_start = True
 
     @property
     def model(self) -> Any:
@@ -488,9 +530,24 @@ class LearnedPolicy(Policy):
         """The env observation the policy takes (the model's, for a plain model)."""
         return self.observation_space
 
+    def reset(self, obs: Any, info: dict[str, Any]) -> None:
+        """Start an episode (a recurrent model's state starts afresh)."""
+        super().reset(obs, info)
+        self._state = None
+        self._episode_start = True
+
     def act(self, obs: Any) -> np.ndarray:
         """The model's action in ``[-1, 1]^2`` for one observation."""
-        action, _ = self.policy.predict(obs, deterministic=self.deterministic)
+        if self.recurrent:
+            action, self._state = self.policy.predict(
+                obs,
+                state=self._state,
+                episode_start=np.array([self._episode_start]),
+                deterministic=self.deterministic,
+            )
+            self._episode_start = False
+        else:
+            action, _ = self.policy.predict(obs, deterministic=self.deterministic)
         return np.clip(np.asarray(action, dtype=np.float32), -1.0, 1.0)
 
     def predict(

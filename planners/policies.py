@@ -52,6 +52,7 @@ POLICIES: dict[str, Callable[..., Policy]] = {
     "theta-dwa": _fusion("theta-dwa"),
     "ppo": _learned("ppo"),
     "sac": _learned("sac"),
+    "recurrent-ppo": _learned("recurrent-ppo"),
     "ppo-guided": GuidedPolicy,
 }
 
@@ -66,6 +67,8 @@ DESCRIPTIONS: dict[str, str] = {
     "theta-dwa": "ours: Theta*, tracked by the IDWA with our refinements",
     "ppo": "ours: a PPO model (--model; default: the shipped planners/models/ppo)",
     "sac": "ours: a SAC model (--model; default: the shipped planners/models/sac)",
+    "recurrent-ppo": "ours: a RecurrentPPO (LSTM) model, reactive with memory (--model; none"
+    " shipped)",
     "ppo-guided": "ours: a PPO local planner fed the next waypoints of an A* path on the reset"
     " map (--model; default: the shipped planners/models/ppo-guided)",
 }
@@ -89,5 +92,6 @@ ORIGIN: dict[str, str] = {
     "theta-dwa": "ours",
     "ppo": "ours",
     "sac": "ours",
+    "recurrent-ppo": "ours",
     "ppo-guided": "ours",
 }

@@ -33,7 +33,7 @@ from iacodwa_bench.training import (
     with_overrides,
 )
 from iacodwa_gym.registration import ENV_ID
-from planners.learned import SAFE_FILE, inspect_sb3_zip, refuse_untrusted_zip
+from planners.learned import ALGOS, SAFE_FILE, inspect_sb3_zip, refuse_untrusted_zip
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -42,7 +42,7 @@ def build_parser() -> argparse.ArgumentParser:
         formatter_class=HelpFormatter,
         epilog=exit_codes("--tune: trials failed twice (the others are stored)"),
     )
-    p.add_argument("--algo", required=True, choices=["ppo", "sac"], help="the algorithm (required)")
+    p.add_argument("--algo", required=True, choices=list(ALGOS), help="the algorithm (required)")
     p.add_argument(
         "--config",
         type=Path,
