@@ -399,3 +399,17 @@ def test_far_corner_cli_stores_resumes_and_keeps_finished_files(tmp_path, capsys
     # the table again from the store, nothing played
     assert cli.main([*args, "--from-store"]) == 0
     assert capsys.readouterr().out.splitlines()[1:] == played.splitlines()[1:-1]
+
+
+def test_far_corner_cli_names_bad_arguments(tmp_path, capsys):
+    from iacodwa_bench.commands import far_corners as cli
+
+    with pytest.raises(SystemExit) as exit_:
+        cli.main(["--policy", "dwa", "--model", str(tmp_path)])
+    assert exit_.value.code == 2 and "--model is for a learned policy" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        cli.main(["--model", str(tmp_path / "none.json")])
+    assert "--model: file not found" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        cli.main(["--from-store"])
+    assert "--from-store needs --store FILE" in capsys.readouterr().err

@@ -142,6 +142,8 @@ def main(argv: list[str] | None = None) -> int:
     families = args.family or list(GENERATOR_FAMILIES)
     if args.model is not None and not args.model.exists():
         parser.error(f"--model: file not found: {args.model}")
+    if args.model is not None and not any(name in LEARNED_POLICIES for name in policies):
+        parser.error(f"--model is for a learned policy ({', '.join(LEARNED_POLICIES)})")
     opts = run_options(parser, args, not args.no_progress, argv)
     try:
         if args.json is not None:
