@@ -2,8 +2,7 @@
 callbacks (progress bar, seeded held-apart evaluation with a learning curve, checkpoints,
 curriculum), the run behind ``scripts/train.py`` (:func:`train`), the learning-curve figures and
 the conversion of SB3 zips to the safe model format (:func:`convert_model`). The configuration
-(:class:`TrainConfig`, :func:`load_config`) is :mod:`iacodwa_bench.train_config`'s, re-exported
-here.
+(:class:`TrainConfig`, :func:`load_config`) is :mod:`iacodwa_bench.train_config`'s.
 
 The training env is :class:`iacodwa_gym.wrappers.RandomMapEnv` (a fresh map every episode);
 the trained model plays as :class:`planners.learned.LearnedPolicy`. torch and SB3 are imported
@@ -28,17 +27,7 @@ import numpy as np
 import yaml
 
 from iacodwa_bench.figures import pyplot
-from iacodwa_bench.train_config import (
-    DEFAULT_CONFIG_DIR,
-    ConfigError,
-    TrainConfig,
-    algo_kwargs,
-    check_env_kwargs,
-    load_config,
-    parse_config,
-    parse_env_kwargs,
-    with_overrides,
-)
+from iacodwa_bench.train_config import TrainConfig, algo_kwargs
 from iacodwa_gym.wrappers import EVAL_SEEDS, TRAIN_SEEDS, RandomMapEnv
 from planners.guidance import GuidanceConfig, GuidedObservation
 from planners.learned import (
@@ -52,19 +41,14 @@ from planners.learned import (
 )
 
 __all__ = [
-    "DEFAULT_CONFIG_DIR",
     "EVAL_SEEDS",
     "TRAIN_SEEDS",
-    "ConfigError",
-    "TrainConfig",
-    "check_env_kwargs",
-    "load_config",
-    "parse_config",
-    "parse_env_kwargs",
+    "convert_model",
     "plot_learning_curve",
     "plot_seed_curves",
+    "rollout_warning",
     "train",
-    "with_overrides",
+    "train_run",
 ]
 
 # --------------------------------------------------------------------------------------------

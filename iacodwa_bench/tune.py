@@ -25,7 +25,8 @@ import yaml
 from iacodwa_bench.evaluation import EpisodeSpec
 from iacodwa_bench.runner import run
 from iacodwa_bench.store import ResultStore, code_version
-from iacodwa_bench.training import TrainConfig, train_run
+from iacodwa_bench.train_config import TrainConfig
+from iacodwa_bench.training import train_run
 
 #: TrainConfig fields a search may set besides the algorithm's hyperparameters.
 META_KEYS = ("n_timesteps",)

@@ -292,7 +292,7 @@ def test_tiny_guided_training_run_gives_a_loadable_model(tmp_path):
     from iacodwa_bench.commands import train as train_cli
     from iacodwa_bench.evaluation import evaluate
     from iacodwa_bench.far_corners import far_corner_specs
-    from iacodwa_bench.training import DEFAULT_CONFIG_DIR, load_config
+    from iacodwa_bench.train_config import DEFAULT_CONFIG_DIR, load_config
     from planners.learned import GuidedPolicy
 
     cfg = load_config("ppo", DEFAULT_CONFIG_DIR / "ppo-guided.yml")

@@ -23,7 +23,7 @@ def run_dir(tmp_path_factory):
     import yaml
 
     from iacodwa_bench.commands import train as train_cli
-    from iacodwa_bench.training import DEFAULT_CONFIG_DIR
+    from iacodwa_bench.train_config import DEFAULT_CONFIG_DIR
 
     doc = yaml.safe_load((DEFAULT_CONFIG_DIR / "recurrent-ppo.yml").read_text())
     doc["IndoorAGV-v0"].update(n_steps=64, batch_size=64, n_epochs=1)

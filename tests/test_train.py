@@ -12,7 +12,7 @@ import yaml
 pytest.importorskip("stable_baselines3")
 
 from iacodwa_bench.commands import train as train_cli  # noqa: E402
-from iacodwa_bench.training import (  # noqa: E402
+from iacodwa_bench.train_config import (  # noqa: E402
     DEFAULT_CONFIG_DIR,
     ConfigError,
     load_config,
@@ -201,7 +201,8 @@ def test_same_seed_same_run(tmp_path):
     _env_or_skip()
     import torch
 
-    from iacodwa_bench.training import train, with_overrides
+    from iacodwa_bench.train_config import with_overrides
+    from iacodwa_bench.training import train
 
     cfg = load_config("ppo", _write_config(tmp_path, "ppo", n_steps=128, batch_size=64, n_epochs=1))
     cfg = with_overrides(
@@ -223,7 +224,8 @@ def test_same_seed_same_run(tmp_path):
 
 
 def test_rollout_warning_only_below_one_ppo_rollout(tmp_path):
-    from iacodwa_bench.training import rollout_warning, with_overrides
+    from iacodwa_bench.train_config import with_overrides
+    from iacodwa_bench.training import rollout_warning
 
     cfg = load_config("ppo", _write_config(tmp_path, "ppo", n_steps=64))
     short = with_overrides(cfg, n_timesteps=100, n_envs=2)

@@ -8,7 +8,7 @@ from ray import tune as ray_tune
 
 from iacodwa_bench import tune
 from iacodwa_bench.runner import run
-from iacodwa_bench.training import load_config, with_overrides
+from iacodwa_bench.train_config import load_config, with_overrides
 
 pytestmark = pytest.mark.slow
 

@@ -23,15 +23,14 @@ from typing import Any
 from iacodwa_bench.cli import exit_codes, nonneg_int, positive_int
 from iacodwa_bench.cli_help import HelpFormatter
 from iacodwa_bench.progress import add_progress_option
-from iacodwa_bench.training import (
+from iacodwa_bench.train_config import (
     ConfigError,
     check_env_kwargs,
-    convert_model,
     load_config,
     parse_env_kwargs,
-    train_run,
     with_overrides,
 )
+from iacodwa_bench.training import convert_model, train_run
 from iacodwa_gym.registration import ENV_ID
 from planners.learned import ALGOS, SAFE_FILE, inspect_sb3_zip, refuse_untrusted_zip
 

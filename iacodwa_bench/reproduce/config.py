@@ -82,9 +82,6 @@ class ReproConfig:
             or self.barn_runs < 1
         ):
             raise ValueError(f"ReproConfig.barn_runs must be >= 1, got {self.barn_runs!r}")
-        if self.from_store and self.store is None:
-            raise ValueError("ReproConfig.from_store needs a store")
-        _ = self.run_options  # a bad backend or address fails here, not at the first episode
         if self.shared is not None:
             object.__setattr__(self, "shared", Path(self.shared))
         if self.runs is not None and (
@@ -99,6 +96,9 @@ class ReproConfig:
         unknown = sorted(set(self.parts) - set(PARTS))
         if unknown:
             raise ValueError(f"ReproConfig.parts: unknown part(s) {unknown}; valid: {list(PARTS)}")
+        # the runner's own checks (backend, address, from_store without a store) fail here,
+        # not at the first episode
+        _ = self.run_options
 
     def n_runs(self, full: int = 20, quick: int = 2) -> int:
         """Runs per row: ``runs`` if given, else ``quick`` in quick mode, else ``full``."""
