@@ -25,6 +25,7 @@ import numpy as np
 from iacodwa_bench.evaluation import EpisodeSpec
 from iacodwa_bench.runner import RunOptions
 from iacodwa_bench.summary import stats
+from iacodwa_gym.env import resolve_map
 from iacodwa_gym.maps import OccupancyGrid, load_map
 from iacodwa_gym.maps.io import read_scen
 from planners.grid_search import fewest_bends, turns_front
@@ -80,7 +81,7 @@ def plan_row(spec: EpisodeSpec) -> dict[str, Any]:
     """One seeded run of the planner ``spec.policy`` on the shipped map ``spec.env_kwargs
     ["map"]`` (its start and goal), after a warm-up in this process: the runner's episode
     function for the rows of kind :data:`PLAN_KIND`."""
-    grid = _grid(spec.env_kwargs["map"])  # the worker gives a named map loaded once
+    grid = resolve_map(spec.env_kwargs["map"])  # the worker gives a named map loaded once
     cc = bool(spec.policy_kwargs["corner_cutting"])
     _warmed_up(spec.policy, grid.meta.name, cc)
     planner = make_planner(spec.policy, seed=spec.seed, corner_cutting=cc)
@@ -242,14 +243,10 @@ def scenario_files() -> list[tuple[Path, Path]]:
     return pairs
 
 
-def _grid(m: OccupancyGrid | str | Path) -> OccupancyGrid:
-    return m if isinstance(m, OccupancyGrid) else load_map(m)
-
-
 def check_scenarios(map_path: OccupancyGrid | Path, scen_path: Path, lines: int) -> dict[str, Any]:
     """A* against a scenario file's optimal lengths, and Theta* against A*, on ``lines`` evenly
     spaced lines of the file (0: every line); the map as its file or already loaded."""
-    grid = _grid(map_path)
+    grid = resolve_map(map_path)
     scen = read_scen(scen_path)
     sample = scen if lines <= 0 else scen[:: max(1, len(scen) // lines)][:lines]
     astar, theta = make_planner("astar"), make_planner("theta")

@@ -15,7 +15,7 @@ from iacodwa_bench.evaluation import EpisodeSpec
 from iacodwa_bench.figures import barn_figure
 from iacodwa_bench.reproduce.config import ReproConfig, robot_text, write_table
 from iacodwa_bench.summary import fmt_cell, stats, write_csv
-from iacodwa_gym.maps import OccupancyGrid, load_map
+from iacodwa_gym.env import resolve_map
 from iacodwa_gym.maps.io import BARN_GOAL, BARN_START, barn_world, read_scen
 from iacodwa_gym.metrics import path_length
 from iacodwa_gym.robot import get_preset
@@ -81,8 +81,7 @@ def movingai_row(spec: EpisodeSpec) -> dict[str, Any]:
     kw = spec.env_kwargs
     map_path, scen_path, line_ids = kw["map"], kw["scenarios"], kw["lines"]
     planner_name, seed = spec.policy, spec.seed
-    # the runner's worker hands a map file over loaded (once per worker)
-    grid = map_path if isinstance(map_path, OccupancyGrid) else load_map(map_path)
+    grid = resolve_map(map_path)  # the runner's worker hands it over loaded, once per worker
     scen = read_scen(scen_path)
     planner = make_planner(planner_name, seed=seed)
     records = []
