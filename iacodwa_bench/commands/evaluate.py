@@ -158,9 +158,9 @@ def main(argv: list[str] | None = None) -> int:
         args.plot = DEFAULT_PLOT
     if args.model is not None and not args.model.exists():
         parser.error(f"--model: file not found: {args.model}")
-    if args.model is not None and not any(name in LEARNED for name in policies):
+    if args.model is not None and not any(name in LEARNED_POLICIES for name in policies):
         parser.error(
-            f"--model is for a learned policy ({', '.join(LEARNED)}); the policies"
+            f"--model is for a learned policy ({', '.join(LEARNED_POLICIES)}); the policies"
             f" {', '.join(policies)} take no model"
         )
     if args.address is not None and args.backend != "ray":
@@ -196,7 +196,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         _check_env(env_kwargs, seeds)
         for name in policies:
-            if name in LEARNED:
+            if name in LEARNED_POLICIES:
                 _check_model(name, args.model, args.trust_model, env_kwargs)
     except (ValueError, TypeError, KeyError, FileNotFoundError) as err:
         print(f"error: {err}", file=sys.stderr)
@@ -205,9 +205,9 @@ def main(argv: list[str] | None = None) -> int:
     specs = []
     for name in policies:
         policy_kwargs: dict[str, Any] = {}
-        if name in LEARNED and args.model is not None:
+        if name in LEARNED_POLICIES and args.model is not None:
             policy_kwargs["model"] = str(args.model)
-        if name in LEARNED and args.trust_model:
+        if name in LEARNED_POLICIES and args.trust_model:
             policy_kwargs["trust"] = True
         for i in range(args.episodes):
             specs.append(
@@ -302,7 +302,6 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-LEARNED = LEARNED_POLICIES
 STORE_SUFFIX = ".sqlite"
 
 

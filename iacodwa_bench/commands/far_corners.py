@@ -31,6 +31,7 @@ from iacodwa_bench.far_corners import far_corner_specs
 from iacodwa_bench.outputs import OutputError, atomic_write_text, check_output, strict_json
 from iacodwa_bench.progress import add_progress_option
 from iacodwa_bench.runner import RUN_ERRORS
+from iacodwa_bench.summary import summarise
 from iacodwa_gym.maps.generators import GENERATOR_FAMILIES
 from planners.policies import POLICIES, make_policy
 
@@ -91,29 +92,20 @@ def aggregate(docs: list[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
+#: The per-group counts of the table (and of the ``--json`` rows).
+_COUNTS = ("episodes", "successes", "success_rate", "collisions", "collision_rate", "timeouts")
+
+
 def table(episodes: list[dict[str, Any]]) -> tuple[str, list[dict[str, Any]]]:
-    """Per policy and family (then all families): episodes, successes, collisions, timeouts."""
+    """Per policy and family (then all families): episodes, successes, collisions, timeouts
+    (the counts of :func:`iacodwa_bench.summary.summarise`)."""
     rows: list[dict[str, Any]] = []
     for policy in dict.fromkeys(e["policy"] for e in episodes):
         mine = [e for e in episodes if e["policy"] == policy]
         for family in [*dict.fromkeys(e["family"] for e in mine), "all"]:
             eps = [e for e in mine if family in ("all", e["family"])]
-            n = len(eps)
-            ok = sum(bool(e["success"]) for e in eps)
-            col = sum(bool(e["collision"]) for e in eps)
-            tout = sum(e.get("reason") == "timeout" for e in eps)
-            rows.append(
-                {
-                    "policy": policy,
-                    "family": family,
-                    "episodes": n,
-                    "successes": ok,
-                    "success_rate": ok / n,
-                    "collisions": col,
-                    "collision_rate": col / n,
-                    "timeouts": tout,
-                }
-            )
+            counts = summarise(eps)[policy]
+            rows.append({"policy": policy, "family": family} | {k: counts[k] for k in _COUNTS})
     head = f"{'policy':<14}{'family':<12}{'success':>14}{'collisions':>16}{'timeouts':>10}"
     lines = [head, "-" * len(head)]
     for r in rows:
