@@ -84,11 +84,13 @@ from planners.route import (
     polyline_corners,
     segment_clearance,
 )
+from planners.spacetime import free_lattice, search, time_to_go
 from planners.turning import turn_command
 
 _HORIZONS = ("fixed", "adaptive")
 _MOVING = ("auto", "info", "scan", "off")
 _ADVANCES = ("radius", "sight")
+_SEARCH_SUBSTEPS = 5  # sub-steps a period of mover_search checks the discs at
 _BACK_OFF = 0.2  # metres: how far up the distance field a backing-off sub-goal lies
 
 
@@ -154,6 +156,14 @@ class FusionConfig:
             progress for as long, re-plan with the blocking movers' discs blocked (counts
             against ``max_replans``). None: off.
         blocked_horizon: seconds of constant-velocity prediction for ``blocked_time``.
+        mover_search: among movers, the command comes from a search in space and time
+            (``planners.spacetime``, docs/DWA.md "Moving obstacles: the space-time search")
+            instead of the DWA's arcs: sequences of commands over ``search_horizon`` seconds
+            against the movers predicted at constant velocity, ``search_margin`` metres plus
+            ``search_margin_rate`` metres a second of prediction kept from them,
+            ``search_beam`` states a period, and ``search_comfort_weight`` seconds of cost
+            per metre and second spent nearer than ``search_comfort`` metres to one.
+            Without movers: nothing changes.
     """
 
     planner: str | None = "iaco"
@@ -187,6 +197,13 @@ class FusionConfig:
     tracker_params: dict[str, Any] = dataclasses.field(default_factory=dict)
     blocked_time: float | None = None
     blocked_horizon: float = 1.0
+    mover_search: bool = False
+    search_horizon: float = 3.0
+    search_margin: float = 0.05
+    search_margin_rate: float = 0.05
+    search_beam: int = 300
+    search_comfort: float = 0.5
+    search_comfort_weight: float = 5.0
 
     def __post_init__(self) -> None:
         me = "FusionConfig"
@@ -201,7 +218,7 @@ class FusionConfig:
         )
         for name, valid in choices:
             reject_unknown(me, [getattr(self, name)], valid, what=name)
-        for name in ("improved_dwa", "turn_eval", "switch_needs_sight"):
+        for name in ("improved_dwa", "turn_eval", "switch_needs_sight", "mover_search"):
             check_bool(me, name, getattr(self, name), error=ConfigError)
         for name in (
             "switch_radius",
@@ -211,6 +228,7 @@ class FusionConfig:
             "min_eval_time",
             "route_piece",
             "blocked_horizon",
+            "search_horizon",
         ):
             check_number(me, name, getattr(self, name), low=0.0, low_open=True, error=ConfigError)
         check_number(
@@ -222,12 +240,23 @@ class FusionConfig:
             low_open=True,
             error=ConfigError,
         )
-        for name in ("route_clearance", "sight_clearance", "corner_tolerance", "body_margin"):
+        for name in (
+            "route_clearance",
+            "sight_clearance",
+            "corner_tolerance",
+            "body_margin",
+            "search_margin",
+            "search_margin_rate",
+            "search_comfort",
+            "search_comfort_weight",
+        ):
             check_number(me, name, getattr(self, name), low=0.0, error=ConfigError)
-        for name in ("stuck_steps", "max_replans"):
+        for name in ("stuck_steps", "max_replans", "search_beam"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 0:
                 raise ConfigError(f"{me}.{name} must be an integer >= 0, got {value!r}")
+        if self.search_beam < 1:
+            raise ConfigError(f"{me}.search_beam must be >= 1, got {self.search_beam!r}")
         if self.turn_rate_cap is not None:
             check_number(
                 me, "turn_rate_cap", self.turn_rate_cap, low=0.0, low_open=True, error=ConfigError
@@ -288,6 +317,8 @@ REFINEMENTS: dict[str, dict[str, Any]] = {
     "replanning": {"max_replans": 5},
     # re-plan round a mover that blocks the route (moving obstacles, docs/DWA.md)
     "blocked_replanning": {"blocked_time": 3.0},
+    # among movers, command sequences searched in space and time instead of the DWA's arcs
+    "spacetime_search": {"mover_search": True},
 }
 
 
@@ -390,6 +421,8 @@ class FusionPolicy(Policy):
         self._stalled_steps = 0
         self._tracker: MoverTracker | None = None  # built at the first scan it must track
         self.movers: Movers | None = None  # the movers the last step used
+        self.goal_tolerance = float(info.get("goal_tolerance", 0.0))
+        self._free: tuple[OccupancyGrid, np.ndarray, float] | None = None  # mover_search's
         self._plan(np.asarray(info["start"], dtype=float))
 
     def _plan(self, origin: np.ndarray, grid: OccupancyGrid | None = None) -> None:
@@ -603,6 +636,10 @@ class FusionPolicy(Policy):
             v, omega = turn_command(
                 _wrap_angle(math.atan2(a[1], a[0]) - pose[2]), velocity, self.dwa.config
             )
+        if movers is not None and self.config.mover_search and len(movers.radius):
+            found = self._search(pose, velocity, goal, movers)
+            if found is not None:
+                v, omega = found
         if self._stuck(pose, decision.ok):
             self.replans += 1
             self._stalled_steps = 0
@@ -627,6 +664,42 @@ class FusionPolicy(Policy):
             self.movers = self._tracker.update(hits, pose[:2], self.dt)
             return self.movers
         return None
+
+    def _search(
+        self, pose: np.ndarray, velocity: np.ndarray, goal: np.ndarray, movers: Movers
+    ) -> tuple[float, float] | None:
+        """The first command of :func:`planners.spacetime.search` towards ``goal`` and on along
+        the route, against the movers predicted at constant velocity (``mover_search``);
+        None when no sequence stays clear for one period."""
+        cfg = self.config
+        if self._free is None or self._free[0] is not self.grid:
+            free, spacing = free_lattice(self.grid, self.robot.radius + cfg.body_margin)
+            self._free = (self.grid, free, spacing)
+        _, free, spacing = self._free
+        n = max(1, int(round(cfg.search_horizon / self.dt)))
+        times = self.dt * np.arange(n + 1)
+        discs = predict(movers, times)
+        after = self.route[self.index + 1 :]
+        extra = float(np.sum(np.hypot(*np.diff(after, axis=0).T))) if len(after) > 1 else 0.0
+        found = search(
+            np.array([*pose[:3], *velocity[:2]], dtype=float),
+            discs,
+            movers.radius,
+            self.robot,
+            self.dt,
+            _SEARCH_SUBSTEPS,
+            free,
+            spacing,
+            self.grid.origin,
+            time_to_go(goal, self.robot, extra),
+            cfg.search_margin + cfg.search_margin_rate * times[1:],
+            cfg.search_beam,
+            self.goal,
+            self.goal_tolerance,
+            cfg.search_comfort,
+            cfg.search_comfort_weight,
+        )
+        return found.first_command if found.survived else None
 
     def _replan_if_blocked(self, pose: np.ndarray, sub_goal: np.ndarray, movers: Movers) -> None:
         """Re-plan round the movers that sit on the segment to the sub-goal

@@ -1,0 +1,144 @@
+"""The space-time search (planners/spacetime.py), the fusion's ``mover_search`` and the crowd
+oracle (iacodwa_bench/crowd_oracle.py)."""
+
+from __future__ import annotations
+
+import json
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from iacodwa_bench.commands import crowd_oracle as oracle_cli
+from iacodwa_bench.crowd_oracle import CrowdOracle, record_people
+from iacodwa_bench.evaluation import EpisodeSpec, run_episode
+from iacodwa_gym.maps import OccupancyGrid
+from iacodwa_gym.registration import ENV_ID
+from iacodwa_gym.robot import QBOT2E
+from planners.fusion import make_fusion_policy
+from planners.spacetime import free_lattice, search, time_to_go
+
+DT, SUB = 0.25, 5
+
+
+def open_grid(size: int = 20) -> OccupancyGrid:
+    return OccupancyGrid(np.zeros((size, size), dtype=bool), 0.5)
+
+
+def head_on(n: int = 24) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The robot at (3, 5) heading +x at 0.5 m/s; a 0.3 m disc at (7, 5) walking -x at
+    0.6 m/s (they would meet after 3.6 s)."""
+    state = np.array([3.0, 5.0, 0.0, 0.5, 0.0])
+    t = DT * np.arange(n + 1)
+    discs = np.stack([np.stack([7.0 - 0.6 * t, np.full_like(t, 5.0)], axis=1)], axis=1)
+    return state, discs, np.array([0.3])
+
+
+def plan(state, discs, radii, goal=(9.0, 5.0), margin=0.05, **kw):
+    grid = open_grid()
+    free, spacing = free_lattice(grid, QBOT2E.radius)
+    n = discs.shape[0] - 1
+    return search(
+        state, discs, radii, QBOT2E, DT, SUB, free, spacing, grid.origin,
+        time_to_go(goal, QBOT2E), np.full(n, margin), 300, **kw,
+    )  # fmt: skip
+
+
+def test_the_search_steps_aside_from_a_disc_walking_at_the_robot():
+    state, discs, radii = head_on()
+    found = plan(state, discs, radii, comfort=0.5, comfort_weight=5.0)  # the fusion's
+    assert found.survived == discs.shape[0] - 1
+    gap = np.hypot(*(found.states[:, :2] - discs[:, 0]).T) - radii[0] - QBOT2E.radius
+    assert gap.min() > 0.05 - 1e-9  # the margin, at every period's end
+    # Holding the command (the DWA's constant arcs) would meet the disc.
+    x = state[0] + state[3] * DT * np.arange(discs.shape[0])
+    assert (np.abs(discs[:, 0, 0] - x) < radii[0] + QBOT2E.radius).any()
+
+
+def test_the_commands_lie_in_each_periods_window_and_the_search_is_deterministic():
+    state, discs, radii = head_on()
+    a = plan(state, discs, radii, comfort=0.5, comfort_weight=5.0)
+    b = plan(state, discs, radii, comfort=0.5, comfort_weight=5.0)
+    assert np.array_equal(a.states, b.states)
+    dv, dw = np.diff(a.states[:, 3]), np.diff(a.states[:, 4])
+    assert (dv <= QBOT2E.lin_acc * DT + 1e-12).all() and (dv >= -QBOT2E.lin_dec * DT - 1e-12).all()
+    assert (np.abs(dw) <= QBOT2E.ang_acc * DT + 1e-12).all()
+    assert (a.states[:, 3] >= 0).all() and (a.states[:, 3] <= QBOT2E.v_max + 1e-12).all()
+
+
+def test_without_discs_the_search_reaches_a_goal_and_stops_there():
+    state = np.array([3.0, 5.0, 0.0, 0.0, 0.0])
+    discs = np.zeros((60, 0, 2))
+    found = search(
+        state, discs, np.zeros(0), QBOT2E, DT, SUB, *free_lattice(open_grid(), QBOT2E.radius),
+        (0.0, 0.0), time_to_go((6.0, 5.0), QBOT2E), np.zeros(59), 100, (6.0, 5.0), 0.2,
+    )  # fmt: skip
+    assert found.reached
+    assert np.hypot(*(found.states[-1, :2] - (6.0, 5.0))) < 0.2
+
+
+def test_the_free_lattice_keeps_the_centre_off_walls_and_the_edge():
+    cells = np.zeros((10, 10), dtype=bool)
+    cells[:, 5] = True  # a wall at x in [2.5, 3.0]
+    free, s = free_lattice(OccupancyGrid(cells, 0.5), 0.2)
+    ys = np.arange(free.shape[0]) * s + s / 2
+    xs = np.arange(free.shape[1]) * s + s / 2
+    X, Y = np.meshgrid(xs, ys)
+    near_wall = (X > 2.5 - 0.2) & (X < 3.0 + 0.2)
+    assert not free[near_wall].any()
+    assert free[(X > 1.0) & (X < 2.0) & (Y > 1.0) & (Y < 4.0)].all()
+    assert not free[0].any() and not free[:, 0].any()  # the map's edge
+
+
+def test_mover_search_changes_nothing_without_movers():
+    env = gym.make(ENV_ID, map="aco_classic_20x20")
+    actions = []
+    for over in ({}, {"mover_search": True}):
+        policy = make_fusion_policy("iacodwa-plus", seed=0, **over)
+        obs, info = env.reset(seed=0)
+        policy.reset(obs, info)
+        seq = []
+        for _ in range(60):
+            a, _ = policy.predict(obs)
+            obs, _, term, trunc, info = env.step(a)
+            policy.observe(info)
+            seq.append(a.tobytes())
+            if term or trunc:
+                break
+        actions.append(seq)
+    assert actions[0] == actions[1]
+
+
+def test_iacodwa_plus_with_the_search_passes_a_crowd_the_dwa_alone_does_not():
+    kw = {"map": "crowd_circle", "observe_movers": True}
+    spec = EpisodeSpec("iacodwa-plus", 1, kw)
+    assert run_episode(spec)["reason"] == "goal"
+    without = EpisodeSpec("iacodwa-plus", 1, kw, {"mover_search": False})
+    assert run_episode(without)["reason"] == "collision"
+
+
+def test_the_people_blind_to_the_robot_move_whatever_it_does():
+    kw = {"map": "crowd_circle", "observe_movers": True}
+    people, radii = record_people(kw, 3)
+    env = gym.make(ENV_ID, **kw, on_collision="continue")
+    _, info = env.reset(seed=3)
+    rng = np.random.default_rng(0)
+    for k in range(1, 20):
+        _, _, _, _, info = env.step(rng.uniform(-1, 1, 2).astype(np.float32))
+        assert np.array_equal(np.asarray(info["movers"]["position"]), people[k])
+    assert radii.shape == (people.shape[1],)
+    with pytest.raises(ValueError, match="see the robot"):
+        record_people({**kw, "people_see_robot": True}, 3)
+
+
+def test_the_oracle_reaches_the_goal_of_a_seed_where_policies_collide(tmp_path):
+    kw = {"map": "crowd_circle", "observe_movers": True}
+    oracle = CrowdOracle(kw, 4, beam=1000)
+    row = run_episode(EpisodeSpec("crowd-oracle", 4, kw), policy=oracle)
+    assert row["reason"] == "goal" and oracle.found and oracle.searches >= 1
+    out = tmp_path / "o.json"
+    args = ["--episodes", "1", "--seed", "5", "--beam", "500", "--json", str(out), "--no-progress"]
+    assert oracle_cli.main(args) == 0
+    doc = json.loads(out.read_text())
+    assert doc["counts"]["episodes"] == 1 and doc["episodes"][0]["seed"] == 5
+    assert oracle_cli.main(args) == 2  # an existing --json is not overwritten
