@@ -670,7 +670,8 @@ class FusionPolicy(Policy):
     ) -> tuple[float, float] | None:
         """The first command of :func:`planners.spacetime.search` towards ``goal`` and on along
         the route, against the movers predicted at constant velocity (``mover_search``);
-        None when no sequence stays clear for one period."""
+        None when no mover is within reach over the horizon or no sequence stays clear for
+        one period."""
         cfg = self.config
         if self._free is None or self._free[0] is not self.grid:
             free, spacing = free_lattice(self.grid, self.robot.radius + cfg.body_margin)
@@ -679,12 +680,20 @@ class FusionPolicy(Policy):
         n = max(1, int(round(cfg.search_horizon / self.dt)))
         times = self.dt * np.arange(n + 1)
         discs = predict(movers, times)
+        margins = cfg.search_margin + cfg.search_margin_rate * times
+        # Only the movers the robot could come within its margin and comfort of in the horizon
+        # count (the others change no sequence's fate or cost); none: the DWA's command.
+        gap = np.hypot(*(discs - pose[:2]).transpose(2, 0, 1)) - movers.radius
+        reach = self.robot.v_max * times + self.robot.radius + margins + cfg.search_comfort
+        near = (gap <= reach[:, None]).any(axis=0)
+        if not near.any():
+            return None
         after = self.route[self.index + 1 :]
         extra = float(np.sum(np.hypot(*np.diff(after, axis=0).T))) if len(after) > 1 else 0.0
         found = search(
             np.array([*pose[:3], *velocity[:2]], dtype=float),
-            discs,
-            movers.radius,
+            discs[:, near],
+            movers.radius[near],
             self.robot,
             self.dt,
             _SEARCH_SUBSTEPS,
@@ -692,7 +701,7 @@ class FusionPolicy(Policy):
             spacing,
             self.grid.origin,
             time_to_go(goal, self.robot, extra),
-            cfg.search_margin + cfg.search_margin_rate * times[1:],
+            margins[1:],
             cfg.search_beam,
             self.goal,
             self.goal_tolerance,

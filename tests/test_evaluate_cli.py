@@ -164,11 +164,24 @@ def test_bad_cli_input_exits_with_a_clear_message(argv, message, capsys):
         (["--map", "aco_classic_20x20", "--start", "0.5,5.5"], "start"),
         (["--map", "aco_classic_20x20", "--goal", "50,50"], "goal"),
         (["--robot", "tank"], "tank"),
+        (["--policy", "iacodwa-plus", "--policy-option", "mover_serch=0"], "'mover_search'"),
+        (["--policy", "iacodwa-plus", "--policy-option", "mover_search=maybe"], "True or False"),
+        (["--policy", "ppo", "--policy-option", "x=1"], "planner policies, not ppo"),
     ],
 )
 def test_bad_env_arguments_fail_before_any_episode(argv, message, capsys):
     assert evaluate.main([*argv, "--no-progress"]) == 2
     assert message in capsys.readouterr().err
+
+
+def test_policy_options_reach_the_policy_and_are_reported(tmp_path, capsys):
+    out = tmp_path / "e.json"
+    argv = ["--policy", "iacodwa-plus", "--map", "aco_classic_20x20", "--episodes", "1"]
+    argv += ["--policy-option", "max_replans=0", "--json", str(out), "--no-progress"]
+    assert evaluate.main(argv) == 0
+    assert "policy options {'max_replans': 0}" in capsys.readouterr().out
+    doc = json.loads(out.read_text())
+    assert doc["policy_options"] == {"max_replans": 0} and doc["episodes"][0]["replans"] == 0
 
 
 def test_map_size_and_env_keywords_reach_the_env(tmp_path):

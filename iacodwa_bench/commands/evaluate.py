@@ -96,6 +96,15 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="KEY=VALUE",
         help="any other env keyword (value read as YAML), e.g. --env n_beams=180",
     )
+    p.add_argument(
+        "--policy-option",
+        type=key_value,
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="a setting of every --policy (value read as YAML), e.g. a FusionConfig field of"
+        " the fusions: --policy-option mover_search=false (the table says so)",
+    )
     p.add_argument("--start", type=point, help="start X,Y (or X Y) in metres, e.g. -2.25,3.0")
     p.add_argument("--goal", type=point, help="goal X,Y (or X Y) in metres")
     p.add_argument("--episodes", type=positive_int, default=5, help="episodes per policy")
@@ -193,18 +202,26 @@ def main(argv: list[str] | None = None) -> int:
     if args.goal is not None:
         env_kwargs["goal"] = args.goal
     seeds = range(args.seed, args.seed + args.episodes)
+    options = dict(args.policy_option)
     try:
         _check_env(env_kwargs, seeds)
         for name in policies:
             if name in LEARNED_POLICIES:
+                if options:
+                    raise ValueError(f"--policy-option is for the planner policies, not {name}")
                 _check_model(name, args.model, args.trust_model, env_kwargs)
+            elif options:
+                try:  # an unknown or bad setting fails here, naming it
+                    make_policy(name, seed=0, **options)
+                except TypeError as err:
+                    raise ValueError(f"--policy-option for {name}: {err}") from None
     except (ValueError, TypeError, KeyError, FileNotFoundError) as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
 
     specs = []
     for name in policies:
-        policy_kwargs: dict[str, Any] = {}
+        policy_kwargs: dict[str, Any] = dict(options)
         if name in LEARNED_POLICIES and args.model is not None:
             policy_kwargs["model"] = str(args.model)
         if name in LEARNED_POLICIES and args.trust_model:
@@ -253,6 +270,7 @@ def main(argv: list[str] | None = None) -> int:
         f"map {args.map}, robot {args.robot}, {args.episodes} episode(s) per policy, "
         f"seeds {args.seed}..{args.seed + args.episodes - 1}"
         + (f", model {args.model}" if args.model is not None else "")
+        + (f", policy options {options}" if options else "")
     )
     print(format_table(summary))
 
@@ -284,6 +302,7 @@ def main(argv: list[str] | None = None) -> int:
             "map": args.map,
             "robot": args.robot,
             **({"model": str(args.model)} if args.model is not None else {}),
+            **({"policy_options": options} if options else {}),
             "env": env_kwargs,
             "episodes": keep,
             "summary": summary,
