@@ -671,7 +671,7 @@ class FusionPolicy(Policy):
         """The first command of :func:`planners.spacetime.search` towards ``goal`` and on along
         the route, against the movers predicted at constant velocity (``mover_search``);
         None when no mover is within reach over the horizon or no sequence stays clear for
-        one period."""
+        one period, with the margin or, tried next, without it."""
         cfg = self.config
         if self._free is None or self._free[0] is not self.grid:
             free, spacing = free_lattice(self.grid, self.robot.radius + cfg.body_margin)
@@ -690,25 +690,30 @@ class FusionPolicy(Policy):
             return None
         after = self.route[self.index + 1 :]
         extra = float(np.sum(np.hypot(*np.diff(after, axis=0).T))) if len(after) > 1 else 0.0
-        found = search(
-            np.array([*pose[:3], *velocity[:2]], dtype=float),
-            discs[:, near],
-            movers.radius[near],
-            self.robot,
-            self.dt,
-            _SEARCH_SUBSTEPS,
-            free,
-            spacing,
-            self.grid.origin,
-            time_to_go(goal, self.robot, extra),
-            margins[1:],
-            cfg.search_beam,
-            self.goal,
-            self.goal_tolerance,
-            cfg.search_comfort,
-            cfg.search_comfort_weight,
-        )
-        return found.first_command if found.survived else None
+        # No sequence that keeps the margin for one period: the same search without the margin
+        # (a command that still clears the predicted discs beats the DWA's arcs).
+        for kept in (margins[1:], np.zeros(n)):
+            found = search(
+                np.array([*pose[:3], *velocity[:2]], dtype=float),
+                discs[:, near],
+                movers.radius[near],
+                self.robot,
+                self.dt,
+                _SEARCH_SUBSTEPS,
+                free,
+                spacing,
+                self.grid.origin,
+                time_to_go(goal, self.robot, extra),
+                kept,
+                cfg.search_beam,
+                self.goal,
+                self.goal_tolerance,
+                cfg.search_comfort,
+                cfg.search_comfort_weight,
+            )
+            if found.survived:
+                return found.first_command
+        return None
 
     def _replan_if_blocked(self, pose: np.ndarray, sub_goal: np.ndarray, movers: Movers) -> None:
         """Re-plan round the movers that sit on the segment to the sub-goal

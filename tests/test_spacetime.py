@@ -16,6 +16,7 @@ from iacodwa_gym.maps import OccupancyGrid
 from iacodwa_gym.registration import ENV_ID
 from iacodwa_gym.robot import QBOT2E
 from planners.fusion import make_fusion_policy
+from planners.moving import Movers
 from planners.spacetime import free_lattice, search, time_to_go
 
 DT, SUB = 0.25, 5
@@ -107,6 +108,27 @@ def test_mover_search_changes_nothing_without_movers():
                 break
         actions.append(seq)
     assert actions[0] == actions[1]
+
+
+def test_with_no_sequence_keeping_the_margin_the_fusion_searches_without_it():
+    env = gym.make(ENV_ID, map="crowd_circle", observe_movers=True)
+    policy = make_fusion_policy("iacodwa-plus", seed=0)
+    obs, info = env.reset(seed=0)
+    policy.reset(obs, info)
+    pose = np.asarray(info["pose"], dtype=float)
+    # A standing disc 2 cm from the robot's surface, inside the 5 cm margin: every sequence
+    # breaks the margin at once; standing still keeps clear of the disc itself.
+    ahead = pose[:2] + (QBOT2E.radius + 0.3 + 0.02) * np.array([np.cos(pose[2]), np.sin(pose[2])])
+    movers = Movers(ahead[None], np.zeros((1, 2)), np.array([0.3]))
+    command = policy._search(pose, np.zeros(3), policy.route[policy.index], movers)
+    assert command is not None
+    free, spacing = free_lattice(policy.grid, QBOT2E.radius + policy.config.body_margin)
+    discs = np.repeat(ahead[None, None], 13, axis=0)
+    strict = search(
+        np.array([*pose, 0.0, 0.0]), discs, np.array([0.3]), QBOT2E, DT, SUB, free, spacing,
+        policy.grid.origin, time_to_go(policy.goal, QBOT2E), np.full(12, 0.05), 300,
+    )  # fmt: skip
+    assert strict.survived == 0  # the margin alone: nothing (the DWA's arcs would drive)
 
 
 def test_iacodwa_plus_with_the_search_passes_a_crowd_the_dwa_alone_does_not():
