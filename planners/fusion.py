@@ -162,8 +162,9 @@ class FusionConfig:
             against the movers predicted at constant velocity, ``search_margin`` metres plus
             ``search_margin_rate`` metres a second of prediction kept from them,
             ``search_beam`` states a period, and ``search_comfort_weight`` seconds of cost
-            per metre and second spent nearer than ``search_comfort`` metres to one.
-            Without movers: nothing changes.
+            per metre and second spent nearer than ``search_comfort`` metres to one; with
+            ``search_braking``, a sequence must also stay able to stop short of every mover
+            ahead of the robot at the end of each period. Without movers: nothing changes.
     """
 
     planner: str | None = "iaco"
@@ -204,6 +205,7 @@ class FusionConfig:
     search_beam: int = 300
     search_comfort: float = 0.5
     search_comfort_weight: float = 5.0
+    search_braking: bool = True
 
     def __post_init__(self) -> None:
         me = "FusionConfig"
@@ -218,7 +220,13 @@ class FusionConfig:
         )
         for name, valid in choices:
             reject_unknown(me, [getattr(self, name)], valid, what=name)
-        for name in ("improved_dwa", "turn_eval", "switch_needs_sight", "mover_search"):
+        for name in (
+            "improved_dwa",
+            "turn_eval",
+            "switch_needs_sight",
+            "mover_search",
+            "search_braking",
+        ):
             check_bool(me, name, getattr(self, name), error=ConfigError)
         for name in (
             "switch_radius",
@@ -671,7 +679,7 @@ class FusionPolicy(Policy):
         """The first command of :func:`planners.spacetime.search` towards ``goal`` and on along
         the route, against the movers predicted at constant velocity (``mover_search``);
         None when no mover is within reach over the horizon or no sequence stays clear for
-        one period, with the margin or, tried next, without it."""
+        one period, with the margin and the braking test or, tried next, without them."""
         cfg = self.config
         if self._free is None or self._free[0] is not self.grid:
             free, spacing = free_lattice(self.grid, self.robot.radius + cfg.body_margin)
@@ -690,9 +698,10 @@ class FusionPolicy(Policy):
             return None
         after = self.route[self.index + 1 :]
         extra = float(np.sum(np.hypot(*np.diff(after, axis=0).T))) if len(after) > 1 else 0.0
-        # No sequence that keeps the margin for one period: the same search without the margin
-        # (a command that still clears the predicted discs beats the DWA's arcs).
-        for kept in (margins[1:], np.zeros(n)):
+        # No sequence that keeps the margin (and can stop short) for one period: the same
+        # search without either (a command that still clears the predicted discs beats the
+        # DWA's arcs).
+        for kept, braking in ((margins[1:], cfg.search_braking), (np.zeros(n), False)):
             found = search(
                 np.array([*pose[:3], *velocity[:2]], dtype=float),
                 discs[:, near],
@@ -710,6 +719,7 @@ class FusionPolicy(Policy):
                 self.goal_tolerance,
                 cfg.search_comfort,
                 cfg.search_comfort_weight,
+                braking,
             )
             if found.survived:
                 return found.first_command

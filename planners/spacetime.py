@@ -10,8 +10,9 @@ docs/DWA.md, "Moving obstacles: the space-time search").
 
 Each step tries 3 speeds (down, hold, up) x 7 turn rates across the window, integrates them
 over ``substeps`` sub-steps as the env's bodies move (x += v cos(theta) dt_s, then theta +=
-omega dt_s), drops the colliding ones, merges states in the same cell of (x, y, heading,
-speed) and keeps the ``beam`` cheapest. Units: metres, radians, seconds.
+omega dt_s), drops the colliding ones (optionally also those that could not stop short of a
+disc ahead), merges states in the same cell of (x, y, heading, speed) and keeps the ``beam``
+cheapest. Units: metres, radians, seconds.
 """
 
 from __future__ import annotations
@@ -83,6 +84,7 @@ def search(
     tolerance: float = 0.0,
     comfort: float = 0.0,
     comfort_weight: float = 0.0,
+    braking: bool = False,
 ) -> SearchResult:
     """The beam search from ``state`` (x, y, theta, v, omega) over ``len(discs) - 1`` periods.
 
@@ -100,6 +102,8 @@ def search(
             ``goal`` (None: search the whole horizon).
         comfort, comfort_weight: a sequence also pays ``comfort_weight`` seconds per metre
             and second it spends nearer than ``comfort`` metres (beyond the margin) to a disc.
+        braking: at the end of every period the robot must be able to stop short of every
+            disc ahead of it (:func:`_can_stop_short`), in case it stops or turns back.
 
     Returns:
         The sequence that reaches the goal, else the cheapest one that stays clear over the
@@ -142,6 +146,8 @@ def search(
             inside = (c >= 0) & (c < w) & (r >= 0) & (r < h)
             ok &= inside
             ok[inside] &= free[r[inside], c[inside]]
+        if braking and p1.shape[0]:
+            ok &= _can_stop_short(x, y, th, v, p1, reach, robot.lin_dec)
         if not ok.any():
             return _result(layers, int(np.argmin(costs)), False)
         x, y, th, v, om, parent = x[ok], y[ok], th[ok], v[ok], om[ok], parent[ok]
@@ -167,6 +173,26 @@ def search(
         costs = cost[keep]
         paid = pay[keep]
     return _result(layers, int(np.argmin(costs)), False)
+
+
+def _can_stop_short(
+    x: np.ndarray,
+    y: np.ndarray,
+    th: np.ndarray,
+    v: np.ndarray,
+    discs: np.ndarray,
+    reach: np.ndarray,
+    deceleration: float,
+) -> np.ndarray:
+    """Which states (x, y, theta, v) keep, from every disc whose centre lies ahead of them
+    (in front of the line through the robot's centre across its heading), more than the
+    braking distance v^2 / (2 ``deceleration``) beyond ``reach`` (the centre distance of
+    contact plus the margin, per disc)."""
+    dx = discs[None, :, 0] - x[:, None]
+    dy = discs[None, :, 1] - y[:, None]
+    ahead = dx * np.cos(th)[:, None] + dy * np.sin(th)[:, None] > 0.0
+    short = np.sqrt(dx**2 + dy**2) - reach[None, :] < (v**2 / (2.0 * deceleration))[:, None]
+    return ~(ahead & short).any(axis=1)
 
 
 def _result(layers: list[tuple[np.ndarray, np.ndarray]], i: int, reached: bool) -> SearchResult:

@@ -56,6 +56,27 @@ def test_the_search_steps_aside_from_a_disc_walking_at_the_robot():
     assert (np.abs(discs[:, 0, 0] - x) < radii[0] + QBOT2E.radius).any()
 
 
+def test_with_braking_the_robot_does_not_tailgate_a_disc_that_may_stop():
+    # A disc 1 m ahead (surface to surface) walking away at 0.6 m/s: speeding up to 0.7 m/s
+    # never meets it within 3 s but comes nearer than the 0.82 m the robot needs to stop.
+    state = np.array([3.0, 5.0, 0.0, 0.6, 0.0])
+    t = DT * np.arange(13)
+    gap0 = 1.0 + 0.3 + QBOT2E.radius
+    discs = np.stack([np.stack([3.0 + gap0 + 0.6 * t, np.full_like(t, 5.0)], axis=1)], axis=1)
+    loose = plan(state, discs, np.array([0.3]), goal=(15.0, 5.0), margin=0.0)
+    tight = plan(state, discs, np.array([0.3]), goal=(15.0, 5.0), margin=0.0, braking=True)
+    assert loose.survived == tight.survived == 12
+    for found in (loose, tight):
+        assert (found.states[:, 3] >= 0).all()
+    x, y, th, v = (tight.states[1:, i] for i in range(4))
+    ahead = discs[1:, 0]
+    gap = np.hypot(ahead[:, 0] - x, ahead[:, 1] - y) - 0.3 - QBOT2E.radius
+    forward = (ahead[:, 0] - x) * np.cos(th) + (ahead[:, 1] - y) * np.sin(th) > 0
+    assert (gap[forward] >= v[forward] ** 2 / (2 * QBOT2E.lin_dec)).all()
+    loose_gap = np.hypot(*(discs[1:, 0] - loose.states[1:, :2]).T) - 0.3 - QBOT2E.radius
+    assert (loose_gap < loose.states[1:, 3] ** 2 / (2 * QBOT2E.lin_dec)).any()
+
+
 def test_the_commands_lie_in_each_periods_window_and_the_search_is_deterministic():
     state, discs, radii = head_on()
     a = plan(state, discs, radii, comfort=0.5, comfort_weight=5.0)
