@@ -158,13 +158,16 @@ class FusionConfig:
         blocked_horizon: seconds of constant-velocity prediction for ``blocked_time``.
         mover_search: among movers, the command comes from a search in space and time
             (``planners.spacetime``, docs/DWA.md "Moving obstacles: the space-time search")
-            instead of the DWA's arcs: sequences of commands over ``search_horizon`` seconds
-            against the movers predicted at constant velocity, ``search_margin`` metres plus
-            ``search_margin_rate`` metres a second of prediction kept from them,
-            ``search_beam`` states a period, and ``search_comfort_weight`` seconds of cost
-            per metre and second spent nearer than ``search_comfort`` metres to one; with
-            ``search_braking``, a sequence must also stay able to stop short of every mover
-            ahead of the robot at the end of each period. Without movers: nothing changes.
+            instead of the DWA's arcs: sequences of commands against the movers predicted at
+            constant velocity. Without movers: nothing changes.
+        search_horizon: seconds of commands ``mover_search`` plans over.
+        search_margin: metres ``mover_search`` keeps from the movers at the start ...
+        search_margin_rate: ... plus these metres a second of prediction.
+        search_beam: states ``mover_search`` keeps a period.
+        search_comfort: metres beyond the margin within which a mover costs ...
+        search_comfort_weight: ... these seconds per metre and second spent there.
+        search_braking: with ``mover_search``, a sequence must also stay able to stop short
+            of every mover ahead of the robot at the end of each period (v^2 / 2 lin_dec).
     """
 
     planner: str | None = "iaco"
