@@ -704,9 +704,11 @@ class FusionPolicy(Policy):
         # No sequence that keeps the margin (and can stop short) for one period: the same
         # search without either (a command that still clears the predicted discs beats the
         # DWA's arcs).
+        state = np.array([*pose[:3], *velocity[:2]], dtype=float)
+        cost_to_go = time_to_go(goal, self.robot, extra)
         for kept, braking in ((margins[1:], cfg.search_braking), (np.zeros(n), False)):
             found = search(
-                np.array([*pose[:3], *velocity[:2]], dtype=float),
+                state,
                 discs[:, near],
                 movers.radius[near],
                 self.robot,
@@ -715,7 +717,7 @@ class FusionPolicy(Policy):
                 free,
                 spacing,
                 self.grid.origin,
-                time_to_go(goal, self.robot, extra),
+                cost_to_go,
                 kept,
                 cfg.search_beam,
                 self.goal,
