@@ -32,6 +32,7 @@ a velocity is (v, omega).
 
 from __future__ import annotations
 
+import dataclasses
 import enum
 import math
 from dataclasses import dataclass, field
@@ -476,6 +477,7 @@ class DWAPlanner:
         eval_time: float | None = None,
         v_limit: float | None = None,
         movers: Any | None = None,
+        robot_radius: float | None = None,
     ) -> DWADecision:
         """Choose (v, omega) for the next ``dt``.
 
@@ -507,6 +509,8 @@ class DWAPlanner:
                 r_i - robot_radius``; admissibility (Eq. 21) and the obstacle terms (Eqs. 23,
                 24) use it (docs/DWA.md, "Moving obstacles"). None or no mover: the static
                 DWA, exactly.
+            robot_radius: this step's body radius, metres, instead of ``config.robot_radius``
+                (None: the config's).
 
         Returns:
             The decision; ``status`` says whether any velocity was admissible.
@@ -516,6 +520,10 @@ class DWAPlanner:
                 grid nor scan points are available.
         """
         cfg = self.config
+        if robot_radius is not None:
+            if not (math.isfinite(robot_radius) and robot_radius >= 0):
+                raise ValueError(f"robot_radius must be a number >= 0, got {robot_radius!r}")
+            cfg = dataclasses.replace(cfg, robot_radius=float(robot_radius))
         pose_a = np.array(as_pose(pose))
         vel = as_velocity(velocity)
         g = as_point(goal, "goal")

@@ -91,6 +91,7 @@ _HORIZONS = ("fixed", "adaptive")
 _MOVING = ("auto", "info", "scan", "off")
 _ADVANCES = ("radius", "sight")
 _SEARCH_SUBSTEPS = 5  # sub-steps a period of mover_search checks the discs at
+_ESCAPE_SLACK = 0.01  # metres: margin_escape's body lies this far inside the clearance
 _BACK_OFF = 0.2  # metres: how far up the distance field a backing-off sub-goal lies
 
 
@@ -168,6 +169,12 @@ class FusionConfig:
         search_comfort_weight: ... these seconds per metre and second spent there.
         search_braking: with ``mover_search``, a sequence must also stay able to stop short
             of every mover ahead of the robot at the end of each period (v^2 / 2 lin_dec).
+        margin_escape: while the robot is inside its ``body_margin``, the DWA checks a body
+            1 cm inside the clearance the robot has (never less than the radius + 1 cm)
+            instead of the margin's, so a move that keeps the clearance is admissible: the
+            robot backs off instead of freezing where no move regains the margin at once, and
+            on a ridge (a passage narrower than the margin allows) it drives on to its
+            sub-goal instead of staying put. Off by default (docs/DWA.md, "margin_escape").
     """
 
     planner: str | None = "iaco"
@@ -209,6 +216,7 @@ class FusionConfig:
     search_comfort: float = 0.5
     search_comfort_weight: float = 5.0
     search_braking: bool = True
+    margin_escape: bool = False
 
     def __post_init__(self) -> None:
         me = "FusionConfig"
@@ -229,6 +237,7 @@ class FusionConfig:
             "switch_needs_sight",
             "mover_search",
             "search_braking",
+            "margin_escape",
         ):
             check_bool(me, name, getattr(self, name), error=ConfigError)
         for name in (
@@ -612,6 +621,7 @@ class FusionPolicy(Policy):
         movers = None if self.config.moving_obstacles == "off" else self._movers(pose)
         scan = None
         backing_off = False
+        escape_radius = None
         if self.config.obstacles == "scan":
             scan = np.asarray(self.info["scan_points"])[np.asarray(self.info["scan_hit"])]
         if self.config.body_margin > 0 and scan is None:
@@ -619,14 +629,27 @@ class FusionPolicy(Policy):
             # would get closer, so the DWA could only turn in place). The sub-goal is a point
             # _BACK_OFF metres along the distance field's gradient, a direction to turn to and
             # drive along; the nearest clearer point can lie straight ahead along an arc that
-            # closes in, and the robot froze facing it (BARN). On a ridge, none: stay put.
+            # closes in, and the robot froze facing it (BARN). On a ridge, none: stay put
+            # (or, with margin_escape, drive on).
             r = self.dwa.config.robot_radius
-            if float(self.grid.distance_field(pose[None, :2])[0]) <= r + 0.005:
+            d_now = float(self.grid.distance_field(pose[None, :2])[0])
+            if d_now <= r + 0.005:
                 g = distance_gradient(self.grid, pose[None, :2])[0]
                 n = float(np.hypot(*g))
-                goal = pose[:2] + _BACK_OFF * g / n if n > RIDGE_GRADIENT else pose[:2].copy()
-                next_goal = None
-                backing_off = True
+                if self.config.margin_escape:
+                    # The DWA's body this step: inside the margin by _ESCAPE_SLACK, so that a
+                    # move that keeps the clearance is admissible (Eq. 21 with the margin
+                    # admits none), never closer than _ESCAPE_SLACK to the real body.
+                    escape = max(self.robot.radius + _ESCAPE_SLACK, d_now - _ESCAPE_SLACK)
+                    escape_radius = min(r, escape)
+                if n > RIDGE_GRADIENT:
+                    goal = pose[:2] + _BACK_OFF * g / n
+                    next_goal = None
+                    backing_off = True
+                elif escape_radius is None:
+                    goal = pose[:2].copy()
+                    next_goal = None
+                    backing_off = True
         # Turning on the spot gains no clearance, so not while backing off.
         on_the_spot = not backing_off and self._turns_on_the_spot(pose, velocity[0], goal)
         decision = self.dwa.step(
@@ -639,6 +662,7 @@ class FusionPolicy(Policy):
             eval_time=self._eval_time(goal, pose),
             v_limit=0.0 if on_the_spot else self._speed_limit(pose, goal, next_goal),
             movers=movers,
+            robot_radius=escape_radius,
         )
         self._time += self.dt
         v, omega = decision.v, decision.omega

@@ -142,6 +142,31 @@ def test_inside_the_margin_the_sub_goal_lies_up_the_distance_field():
     assert any(np.allclose(goals[-1], k) for k in policy.route)
 
 
+def test_margin_escape_drives_through_a_passage_narrower_than_the_margin():
+    # A 0.40 m gap in a 0.2 m wall: the body (0.354 m) fits, body + margin (0.414 m) does not.
+    cells = np.zeros((75, 75), dtype=bool)
+    cells[35:40, :] = True  # y in [1.4, 1.6]
+    cells[35:40, 30:40] = False  # x in [1.2, 1.6]
+    grid = OccupancyGrid(cells, 0.04)
+    task = {"map": grid, "start": (1.4, 1.5, np.pi / 2), "goal": (1.4, 2.6), "robot": "qbot2e"}
+    ends = {}
+    for escape in (False, True):
+        spec = EpisodeSpec("iacodwa-plus", 0, task, {"margin_escape": escape})
+        ends[escape] = run_episode(spec)
+    # Without it the robot, inside its margin on the gap's ridge, stays put to the end.
+    assert ends[False]["reason"] == "timeout"
+    assert ends[True]["success"] and not ends[True]["collision"]
+    with pytest.raises(ValueError, match="margin_escape"):
+        FusionConfig(margin_escape=1)
+
+
+def test_dwa_step_checks_its_radius_override():
+    policy = make_policy("iacodwa-plus", seed=0)
+    policy.reset(None, planner_info(open_room(), (1.5, 1.5), (10.5, 10.5)))
+    with pytest.raises(ValueError, match="robot_radius"):
+        policy.dwa.step((1.5, 1.5, 0.0), (0.0, 0.0), (3.0, 1.5), robot_radius=-0.1)
+
+
 def test_replans_from_the_current_pose_when_stuck():
     grid = open_room(12, wall=(slice(0, 9), 6))
     policy = make_policy("iacodwa-plus", seed=1, stuck_time=1.0)

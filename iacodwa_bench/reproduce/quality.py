@@ -30,7 +30,10 @@ BARN_TIME_LIMIT = 100.0  # seconds
 BARN_VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {
     f"{name}, switch_needs_sight": (name, {"switch_needs_sight": True})
     for name in ("acodwa", "iacodwa-plus")
-} | {"iacodwa-plus, route_piece=0.3": ("iacodwa-plus", {"route_piece": 0.3})}
+} | {
+    "iacodwa-plus, route_piece=0.3": ("iacodwa-plus", {"route_piece": 0.3}),
+    "iacodwa-plus, margin_escape": ("iacodwa-plus", {"margin_escape": True}),
+}
 #: The BARN challenge's test set: worlds 0, 6, ..., 294 (the release holds all 300).
 BARN_TEST_SET: tuple[int, ...] = tuple(range(0, 300, 6))
 BARN_CHALLENGE_SPEED = 2.0  # m/s, the speed the challenge's score uses for its robot
@@ -467,7 +470,9 @@ def barn_tables(
             ' Rows "P, switch_needs_sight": preset P with `switch_needs_sight=True`'
             " (FusionConfig: a key node is kept until the body fits along the line to the"
             ' next one); row "iacodwa-plus, route_piece=0.3": ours with the route cut into'
-            " pieces of 0.3 m before the clearance band (FusionConfig.route_piece)."
+            " pieces of 0.3 m before the clearance band (FusionConfig.route_piece); row"
+            ' "iacodwa-plus, margin_escape": ours with the DWA\'s body shrunk to the clearance'
+            " the robot has while it is inside its margin (FusionConfig.margin_escape)."
         )
     tables = {
         "barn": write_table(
