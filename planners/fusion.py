@@ -637,9 +637,9 @@ class FusionPolicy(Policy):
                 g = distance_gradient(self.grid, pose[None, :2])[0]
                 n = float(np.hypot(*g))
                 if self.config.margin_escape:
-                    # The DWA's body this step: inside the margin by _ESCAPE_SLACK, so that a
-                    # move that keeps the clearance is admissible (Eq. 21 with the margin
-                    # admits none), never closer than _ESCAPE_SLACK to the real body.
+                    # The DWA's body this step: _ESCAPE_SLACK inside the robot's clearance, so
+                    # that a move that keeps the clearance is admissible (with the margin's
+                    # body Eq. 21 admits none), and _ESCAPE_SLACK larger than the robot at least.
                     escape = max(self.robot.radius + _ESCAPE_SLACK, d_now - _ESCAPE_SLACK)
                     escape_radius = min(r, escape)
                 if n > RIDGE_GRADIENT:
