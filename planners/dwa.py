@@ -509,8 +509,8 @@ class DWAPlanner:
                 r_i - robot_radius``; admissibility (Eq. 21) and the obstacle terms (Eqs. 23,
                 24) use it (docs/DWA.md, "Moving obstacles"). None or no mover: the static
                 DWA, exactly.
-            robot_radius: this step's body radius, metres, instead of ``config.robot_radius``
-                (None: the config's).
+            robot_radius: this step's body radius, metres (>= 0), instead of
+                ``config.robot_radius`` (None: the config's).
 
         Returns:
             The decision; ``status`` says whether any velocity was admissible.
@@ -520,10 +520,8 @@ class DWAPlanner:
                 grid nor scan points are available.
         """
         cfg = self.config
-        if robot_radius is not None:
-            if not (math.isfinite(robot_radius) and robot_radius >= 0):
-                raise ValueError(f"robot_radius must be a number >= 0, got {robot_radius!r}")
-            cfg = dataclasses.replace(cfg, robot_radius=float(robot_radius))
+        if robot_radius is not None:  # checked as the config checks it
+            cfg = dataclasses.replace(cfg, robot_radius=robot_radius)
         pose_a = np.array(as_pose(pose))
         vel = as_velocity(velocity)
         g = as_point(goal, "goal")

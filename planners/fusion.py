@@ -642,12 +642,8 @@ class FusionPolicy(Policy):
                     # body Eq. 21 admits none), and _ESCAPE_SLACK larger than the robot at least.
                     escape = max(self.robot.radius + _ESCAPE_SLACK, d_now - _ESCAPE_SLACK)
                     escape_radius = min(r, escape)
-                if n > RIDGE_GRADIENT:
-                    goal = pose[:2] + _BACK_OFF * g / n
-                    next_goal = None
-                    backing_off = True
-                elif escape_radius is None:
-                    goal = pose[:2].copy()
+                if n > RIDGE_GRADIENT or escape_radius is None:
+                    goal = pose[:2] + _BACK_OFF * g / n if n > RIDGE_GRADIENT else pose[:2].copy()
                     next_goal = None
                     backing_off = True
         # Turning on the spot gains no clearance, so not while backing off.
