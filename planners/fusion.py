@@ -92,6 +92,7 @@ _MOVING = ("auto", "info", "scan", "off")
 _ADVANCES = ("radius", "sight")
 _SEARCH_SUBSTEPS = 5  # sub-steps a period of mover_search checks the discs at
 _ESCAPE_SLACK = 0.01  # metres: margin_escape's body lies this far inside the clearance
+_SIGHT_BISECTIONS = 5  # bisection steps of the furthest point of a leg in sight
 _BACK_OFF = 0.2  # metres: how far up the distance field a backing-off sub-goal lies
 
 
@@ -107,10 +108,14 @@ class FusionConfig:
         route: "key_nodes" (the planner's key nodes), "corners" (every direction change of
             the planner's polyline, for planners without key nodes).
         switch_radius: metres: the next key node becomes the sub-goal within this distance.
-        switch_needs_sight: within ``switch_radius``, switch only if the body fits along the
-            straight line to the next key node (centre clearance >= the robot's radius) or the
-            robot is within its radius of the current one; so a key node that leads around an
-            obstacle is not dropped early in clutter (BARN), at the cost of wider corners.
+        switch_needs_sight: the next key node counts only where the body fits along the
+            straight line to it (centre clearance >= the robot's radius): within
+            ``switch_radius`` the switch needs that sight (or the robot within its radius of
+            the current key node), so does the "passed" switch of ``advance="sight"``, and
+            the DWA's rollouts that pass the current key node aim at the furthest point of
+            the next leg in that sight instead of the next key node (none in sight: at the
+            current key node alone). So a key node that leads around an obstacle is not
+            dropped, nor aimed past, in clutter (BARN).
         stuck_time: seconds without progress before re-planning.
         progress_epsilon: metres of route that count as progress.
         stuck_steps: consecutive steps without an admissible velocity before re-planning.
@@ -329,10 +334,17 @@ REFINEMENTS: dict[str, dict[str, Any]] = {
     "route_clearance": {"route_clearance": 0.1},
     "sight_switching": {"advance": "sight"},
     "adaptive_horizon": {"horizon": "adaptive"},
-    "corner_speed": {"corner_tolerance": 0.05, "corner_turn_rate": 0.7},
+    "corner_speed": {"corner_tolerance": 0.01, "corner_turn_rate": 0.7},
     "turn_rate_cap": {"turn_rate_cap": math.radians(90.0)},
     "turn_on_the_spot": {"align_tolerance": math.radians(10.0)},
+    # key nodes switched to, and aimed at past the current one, only in the body's sight
+    "sight_checked_switching": {"switch_needs_sight": True},
+    # inside the body margin, the DWA checks the clearance the robot has (docs/DWA.md)
+    "margin_escape": {"margin_escape": True},
     "centre_safety": {"safety_reference": "centre"},
+    # Eq. (24)'s R = 0.25 m instead of Table 2's 0.35 m (the only refinement that sets
+    # dwa_params, so switching it off restores the article's empty dwa_params)
+    "safety_distance": {"dwa_params": {"safety_distance": 0.25}},
     "braking_admissibility": {"admissibility": "braking"},
     "replanning": {"max_replans": 5},
     # re-plan round a mover that blocks the route (moving obstacles, docs/DWA.md)
@@ -500,25 +512,45 @@ class FusionPolicy(Policy):
     # ------------------------------------------------------------------ control
     def _advance(self, pose: np.ndarray, targets: np.ndarray) -> None:
         cfg = self.config
+        r = self.robot.radius
         while self.index < len(targets) - 1:
             cur, nxt = targets[self.index], targets[self.index + 1]
             d = float(np.hypot(*(pose[:2] - cur)))
             if d <= cfg.switch_radius and (
-                not cfg.switch_needs_sight
-                or d <= self.robot.radius
-                or self._body_clear(pose[:2], nxt, self.robot.radius)
+                not cfg.switch_needs_sight or d <= r or self._body_clear(pose[:2], nxt, r)
             ):
                 self.index += 1
                 continue
             if cfg.advance == "sight" and d <= cfg.sight_radius:
                 passed = float((pose[:2] - cur) @ (nxt - cur)) > 0.0
-                if passed and d <= 2.0 * cfg.switch_radius:
+                if (
+                    passed
+                    and d <= 2.0 * cfg.switch_radius
+                    and (not cfg.switch_needs_sight or self._body_clear(pose[:2], nxt, r))
+                ):
                     self.index += 1  # beyond the key node along the next leg: it is passed
                     continue
-                if self._body_clear(pose[:2], nxt, self.robot.radius + cfg.sight_clearance):
+                if self._body_clear(pose[:2], nxt, r + cfg.sight_clearance):
                     self.index += 1
                     continue
             break
+
+    def _in_sight_along(self, p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
+        """``b`` if the body fits along the line from ``p`` to it, else the furthest point of
+        the segment a-b found so (bisection, 1/32 of the segment); None if not even ``a``."""
+        r = self.robot.radius
+        if self._body_clear(p, b, r):
+            return b
+        if not self._body_clear(p, a, r):
+            return None
+        lo, hi = 0.0, 1.0
+        for _ in range(_SIGHT_BISECTIONS):
+            mid = 0.5 * (lo + hi)
+            if self._body_clear(p, a + mid * (b - a), r):
+                lo = mid
+            else:
+                hi = mid
+        return a + lo * (b - a) if lo > 0.0 else None
 
     def _body_clear(self, a: np.ndarray, b: np.ndarray, clearance: float) -> bool:
         """Whether the straight line a-b is in sight and keeps its centre ``clearance`` off."""
@@ -617,6 +649,8 @@ class FusionPolicy(Policy):
         self._advance(pose, targets)
         goal = targets[self.index]
         next_goal = targets[self.index + 1] if self.index + 1 < len(targets) else None
+        if next_goal is not None and self.config.switch_needs_sight:
+            next_goal = self._in_sight_along(pose[:2], goal, next_goal)
         sub_goal = goal
         movers = None if self.config.moving_obstacles == "off" else self._movers(pose)
         scan = None

@@ -34,6 +34,15 @@ def test_play_profiles_an_episode_and_scores_it():
     assert prof["steps"] > 0 and prof["policy_act"] + prof["env_step"] <= ep["wall_time_s"]
 
 
+@pytest.mark.parametrize(("where", "seed"), [("aco_classic_20x20", 0), ("maze", 1002)])
+def test_iacodwa_plus_drives_within_3_percent_of_the_body_path_in_1m_corridors(where, seed):
+    # Issue 13's target, on the two worst cases of docs/DWA.md's fusion table before the
+    # refinements safety_distance and corner_speed at 0.01 m (1.046 and 1.062 then).
+    ep = bench_fusion.play("iacodwa-plus", {"map": where, "robot": "qbot2e"}, seed)
+    assert ep["success"] and not ep["collision"]
+    assert 1.0 <= ep["body_length_ratio"] <= 1.03
+
+
 def test_sweep_builds_its_suite_and_rejects_bad_settings(capsys):
     suite = sweep.cases({"corner_tolerance": 0.1})
     assert len(suite) == 7 * 3 + 10 + 2 * 2 * 20

@@ -20,6 +20,7 @@ from planners.fusion import (
 )
 from planners.policies import make_policy
 from planners.registry import make_planner
+from planners.route import segment_clearance
 
 
 def open_room(n=12, wall=None):
@@ -72,7 +73,12 @@ def test_global_path_and_key_nodes_avoid_the_wall():
 def test_sub_goal_switches_within_the_switch_radius():
     grid = open_room(12, wall=(slice(0, 9), 6))
     policy = make_policy(
-        "astar-dwa", seed=0, switch_radius=0.5, advance="radius", route_clearance=0.0
+        "astar-dwa",
+        seed=0,
+        switch_radius=0.5,
+        advance="radius",
+        route_clearance=0.0,
+        switch_needs_sight=False,
     )
     policy.reset(None, planner_info(grid, (1.5, 10.5), (10.5, 10.5)))
     assert policy.index == 0
@@ -115,6 +121,40 @@ def test_switch_needs_sight_keeps_a_key_node_whose_next_one_is_behind_the_wall()
     assert index_at(policies[True], (5.5, 2.62)) == 1  # within the robot's radius of it
     with pytest.raises(ValueError, match="switch_needs_sight"):
         FusionConfig(switch_needs_sight="yes")
+
+
+def test_switch_needs_sight_aims_the_dwa_only_as_far_as_the_body_sees():
+    grid = open_room(12, wall=(slice(0, 9), 6))  # the wall ends at y = 3, x 6-7
+    aims = {}
+    for needs_sight in (False, True):
+        policy = make_policy(
+            "astar-dwa",
+            seed=0,
+            route_clearance=0.0,
+            advance="radius",
+            switch_needs_sight=needs_sight,
+        )
+        policy.reset(None, planner_info(grid, (1.5, 10.5), (10.5, 10.5)))
+        first, second = policy.route[1], policy.route[2]
+        step = policy.dwa.step
+        seen = []
+
+        def record(pose, velocity, goal, _step=step, _seen=seen, **kwargs):
+            _seen.append((goal, kwargs["next_goal"]))
+            return _step(pose, velocity, goal, **kwargs)
+
+        policy.dwa.step = record
+        policy.observe({"pose": (5.5, 2.95, 0.0), "velocity": (0.3, 0.0)})  # next one hidden
+        policy.act(None)
+        aims[needs_sight] = seen[-1]
+    assert np.allclose(aims[False][0], second)  # switched past the key node at once
+    goal, aim = aims[True]
+    assert np.allclose(goal, first)
+    # The DWA aims past it on the leg first -> second, short of it, in the body's sight.
+    t = float((aim - first) @ (second - first) / ((second - first) @ (second - first)))
+    assert 0.0 < t < 1.0 and np.allclose(first + t * (second - first), aim)
+    assert segment_clearance(grid, (5.5, 2.95), aim)[0] >= 0.177
+    assert segment_clearance(grid, (5.5, 2.95), second)[0] < 0.177
 
 
 def test_inside_the_margin_the_sub_goal_lies_up_the_distance_field():

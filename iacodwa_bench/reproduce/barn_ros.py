@@ -21,7 +21,8 @@ BARN_ROS_POLICIES = ("dwa", "iacodwa", "iacodwa-plus", "astar-dwa", "theta-dwa")
 #: Extra rows: a preset with FusionConfig overrides, under "preset, setting" labels.
 BARN_ROS_VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {
     "iacodwa-plus, route_piece=0.3": ("iacodwa-plus", {"route_piece": 0.3}),
-    "iacodwa-plus, margin_escape": ("iacodwa-plus", {"margin_escape": True}),
+    "iacodwa-plus, switch_needs_sight=False": ("iacodwa-plus", {"switch_needs_sight": False}),
+    "iacodwa-plus, margin_escape=False": ("iacodwa-plus", {"margin_escape": False}),
 }
 
 
@@ -94,10 +95,9 @@ def barn_ros_quality(cfg: ReproConfig) -> dict[str, Any]:
     if not cfg.quick:
         caption += (
             ' Row "iacodwa-plus, route_piece=0.3": ours with the route cut into pieces of'
-            " 0.3 m before the clearance band (FusionConfig.route_piece; docs/DWA.md). Row"
-            ' "iacodwa-plus, margin_escape": ours with the DWA\'s body shrunk to the clearance'
-            " the robot has while it is inside its margin (FusionConfig.margin_escape;"
-            ' docs/DWA.md, "margin_escape").'
+            " 0.3 m before the clearance band (FusionConfig.route_piece; docs/DWA.md). Rows"
+            ' "iacodwa-plus, X=False": ours without the refinement X (sight_checked_switching,'
+            " margin_escape; planners.fusion.REFINEMENTS, docs/DWA.md)."
         )
     tables = {
         "barn_ros": write_table(

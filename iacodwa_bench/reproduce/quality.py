@@ -28,11 +28,11 @@ BARN_GOAL_RADIUS = 1.0  # metres
 BARN_TIME_LIMIT = 100.0  # seconds
 # Extra BARN rows: a preset with FusionConfig overrides, under "preset, field" labels.
 BARN_VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {
-    f"{name}, switch_needs_sight": (name, {"switch_needs_sight": True})
-    for name in ("acodwa", "iacodwa-plus")
-} | {
+    "acodwa, switch_needs_sight": ("acodwa", {"switch_needs_sight": True}),
     "iacodwa-plus, route_piece=0.3": ("iacodwa-plus", {"route_piece": 0.3}),
-    "iacodwa-plus, margin_escape": ("iacodwa-plus", {"margin_escape": True}),
+    # ours without the two refinements made for BARN's narrow gaps
+    "iacodwa-plus, switch_needs_sight=False": ("iacodwa-plus", {"switch_needs_sight": False}),
+    "iacodwa-plus, margin_escape=False": ("iacodwa-plus", {"margin_escape": False}),
 }
 #: The BARN challenge's test set: worlds 0, 6, ..., 294 (the release holds all 300).
 BARN_TEST_SET: tuple[int, ...] = tuple(range(0, 300, 6))
@@ -467,12 +467,13 @@ def barn_tables(
     )
     if not cfg.quick:
         caption += (
-            ' Rows "P, switch_needs_sight": preset P with `switch_needs_sight=True`'
-            " (FusionConfig: a key node is kept until the body fits along the line to the"
-            ' next one); row "iacodwa-plus, route_piece=0.3": ours with the route cut into'
-            " pieces of 0.3 m before the clearance band (FusionConfig.route_piece); row"
-            ' "iacodwa-plus, margin_escape": ours with the DWA\'s body shrunk to the clearance'
-            " the robot has while it is inside its margin (FusionConfig.margin_escape)."
+            ' Row "acodwa, switch_needs_sight": the [35] stand-in with'
+            " `switch_needs_sight=True` (FusionConfig: a key node is kept, and aimed at, until"
+            ' the body fits along the line to the next one); row "iacodwa-plus,'
+            ' route_piece=0.3": ours with the route cut into pieces of 0.3 m before the'
+            ' clearance band (FusionConfig.route_piece); rows "iacodwa-plus, X=False": ours'
+            " without the refinement X (sight_checked_switching, margin_escape;"
+            " planners.fusion.REFINEMENTS)."
         )
     tables = {
         "barn": write_table(
