@@ -179,7 +179,8 @@ class FusionConfig:
             instead of the margin's, so a move that keeps the clearance is admissible: the
             robot backs off instead of freezing where no move regains the margin at once, and
             on a ridge (a passage narrower than the margin allows) it drives on to its
-            sub-goal instead of staying put. Off by default (docs/DWA.md, "margin_escape").
+            sub-goal instead of staying put. Off by default, on in ``iacodwa-plus`` (docs/DWA.md,
+            "margin_escape").
     """
 
     planner: str | None = "iaco"
