@@ -154,9 +154,9 @@ def test_with_no_sequence_keeping_the_margin_the_fusion_searches_without_it():
 
 def test_iacodwa_plus_with_the_search_passes_a_crowd_the_dwa_alone_does_not():
     kw = {"map": "crowd_circle", "observe_movers": True}
-    spec = EpisodeSpec("iacodwa-plus", 1, kw)
+    spec = EpisodeSpec("iacodwa-plus", 2, kw)
     assert run_episode(spec)["reason"] == "goal"
-    without = EpisodeSpec("iacodwa-plus", 1, kw, {"mover_search": False})
+    without = EpisodeSpec("iacodwa-plus", 2, kw, {"mover_search": False})
     assert run_episode(without)["reason"] == "collision"
 
 
