@@ -9,7 +9,7 @@ from typing import Any
 
 from iacodwa_bench.evaluation import EpisodeSpec
 from iacodwa_bench.reproduce.config import ReproConfig, robot_text, write_table
-from iacodwa_bench.reproduce.quality import BARN_TEST_SET, barn_score
+from iacodwa_bench.reproduce.quality import BARN_TEST_SET, BARN_VARIANTS, barn_score
 from iacodwa_bench.summary import fmt_cell, write_csv
 from iacodwa_gym.config import EnvConfig
 from iacodwa_gym.maps.io import BARN_ROS_GOAL, BARN_START, barn_ros_world
@@ -18,11 +18,10 @@ from iacodwa_gym.robot import get_preset
 
 #: The policies of this block: the article's DWA and IACO-DWA, our refinement, our baselines.
 BARN_ROS_POLICIES = ("dwa", "iacodwa", "iacodwa-plus", "astar-dwa", "theta-dwa")
-#: Extra rows: a preset with FusionConfig overrides, under "preset, setting" labels.
+#: Extra rows: the BARN table's variants of our fusion (a preset with FusionConfig overrides,
+#: under "preset, setting" labels).
 BARN_ROS_VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {
-    "iacodwa-plus, route_piece=0.3": ("iacodwa-plus", {"route_piece": 0.3}),
-    "iacodwa-plus, switch_needs_sight=False": ("iacodwa-plus", {"switch_needs_sight": False}),
-    "iacodwa-plus, margin_escape=False": ("iacodwa-plus", {"margin_escape": False}),
+    label: row for label, row in BARN_VARIANTS.items() if row[0] == "iacodwa-plus"
 }
 
 
