@@ -92,6 +92,7 @@ _MOVING = ("auto", "info", "scan", "off")
 _ADVANCES = ("radius", "sight")
 _SEARCH_SUBSTEPS = 5  # sub-steps a period of mover_search checks the discs at
 _ESCAPE_SLACK = 0.01  # metres: margin_escape's body lies this far inside the clearance
+_MARGIN_SEARCH_GAIN = 0.2  # seconds of the time to go margin_search's sequence must gain
 _SIGHT_BISECTIONS = 5  # bisection steps of the furthest point of a leg in sight
 _BACK_OFF = 0.2  # metres: how far up the distance field a backing-off sub-goal lies
 
@@ -181,6 +182,16 @@ class FusionConfig:
             on a ridge (a passage narrower than the margin allows) it drives on to its
             sub-goal instead of staying put. Off by default, on in ``iacodwa-plus`` (docs/DWA.md,
             "margin_escape").
+        margin_search: while the robot is inside its ``body_margin`` among no movers, its
+            command comes from :func:`planners.spacetime.search` over command sequences
+            against the static map (the robot's radius + 1 cm on the search's free lattice,
+            towards the sub-goal and on along the route), when the best sequence stays clear
+            over ``search_horizon`` and either reaches the goal or gains at least 0.2 s of
+            the time to go (a sequence that only waits is no way out); else the margin's
+            back-off.
+            For passages the margin does not fit in, where a robot that backs off swings
+            from one side's margin to the other's (BARN). Off by default, on in
+            ``iacodwa-plus`` (docs/DWA.md, "margin_search").
     """
 
     planner: str | None = "iaco"
@@ -223,6 +234,7 @@ class FusionConfig:
     search_comfort_weight: float = 5.0
     search_braking: bool = True
     margin_escape: bool = False
+    margin_search: bool = False
 
     def __post_init__(self) -> None:
         me = "FusionConfig"
@@ -244,6 +256,7 @@ class FusionConfig:
             "mover_search",
             "search_braking",
             "margin_escape",
+            "margin_search",
         ):
             check_bool(me, name, getattr(self, name), error=ConfigError)
         for name in (
@@ -342,6 +355,8 @@ REFINEMENTS: dict[str, dict[str, Any]] = {
     "sight_checked_switching": {"switch_needs_sight": True},
     # inside the body margin, the DWA checks the clearance the robot has (docs/DWA.md)
     "margin_escape": {"margin_escape": True},
+    # inside the body margin, command sequences searched against the map (docs/DWA.md)
+    "margin_search": {"margin_search": True},
     "centre_safety": {"safety_reference": "centre"},
     # Eq. (24)'s R = 0.25 m instead of Table 2's 0.35 m (the only refinement that sets
     # dwa_params, so switching it off restores the article's empty dwa_params)
@@ -456,6 +471,7 @@ class FusionPolicy(Policy):
         self.movers: Movers | None = None  # the movers the last step used
         self.goal_tolerance = float(info.get("goal_tolerance", 0.0))
         self._free: tuple[OccupancyGrid, np.ndarray, float] | None = None  # mover_search's
+        self._free_static: tuple[OccupancyGrid, np.ndarray, float] | None = None  # margin_search's
         self._plan(np.asarray(info["start"], dtype=float))
 
     def _plan(self, origin: np.ndarray, grid: OccupancyGrid | None = None) -> None:
@@ -657,6 +673,7 @@ class FusionPolicy(Policy):
         scan = None
         backing_off = False
         escape_radius = None
+        searched = None  # margin_search's command
         if self.config.obstacles == "scan":
             scan = np.asarray(self.info["scan_points"])[np.asarray(self.info["scan_hit"])]
         if self.config.body_margin > 0 and scan is None:
@@ -665,7 +682,8 @@ class FusionPolicy(Policy):
             # _BACK_OFF metres along the distance field's gradient, a direction to turn to and
             # drive along; the nearest clearer point can lie straight ahead along an arc that
             # closes in, and the robot froze facing it (BARN). On a ridge, none: stay put
-            # (or, with margin_escape, drive on).
+            # (or, with margin_escape, drive on). With margin_search, a searched sequence of
+            # commands first, if one gets on.
             r = self.dwa.config.robot_radius
             d_now = float(self.grid.distance_field(pose[None, :2])[0])
             if d_now <= r + 0.005:
@@ -677,7 +695,9 @@ class FusionPolicy(Policy):
                     # body Eq. 21 admits none), and _ESCAPE_SLACK larger than the robot at least.
                     escape = max(self.robot.radius + _ESCAPE_SLACK, d_now - _ESCAPE_SLACK)
                     escape_radius = min(r, escape)
-                if n > RIDGE_GRADIENT or escape_radius is None:
+                if self.config.margin_search and (movers is None or not len(movers.radius)):
+                    searched = self._margin_search(pose, velocity, goal)
+                if searched is None and (n > RIDGE_GRADIENT or escape_radius is None):
                     goal = pose[:2] + _BACK_OFF * g / n if n > RIDGE_GRADIENT else pose[:2].copy()
                     next_goal = None
                     backing_off = True
@@ -702,6 +722,8 @@ class FusionPolicy(Policy):
             v, omega = turn_command(
                 _wrap_angle(math.atan2(a[1], a[0]) - pose[2]), velocity, self.dwa.config
             )
+        if searched is not None:
+            v, omega = searched
         if movers is not None and self.config.mover_search and len(movers.radius):
             found = self._search(pose, velocity, goal, movers)
             if found is not None:
@@ -784,6 +806,47 @@ class FusionPolicy(Policy):
             if found.survived:
                 return found.first_command
         return None
+
+    def _margin_search(
+        self, pose: np.ndarray, velocity: np.ndarray, goal: np.ndarray
+    ) -> tuple[float, float] | None:
+        """The first command of :func:`planners.spacetime.search` towards ``goal`` and on along
+        the route, against the map alone (``margin_search``); None unless the best sequence
+        reaches the goal, or stays clear over the horizon and gains ``_MARGIN_SEARCH_GAIN``
+        seconds of the time to go (a sequence that only waits would freeze the robot)."""
+        cfg = self.config
+        if self._free_static is None or self._free_static[0] is not self.grid:
+            free, spacing = free_lattice(self.grid, self.robot.radius + _ESCAPE_SLACK)
+            self._free_static = (self.grid, free, spacing)
+        _, free, spacing = self._free_static
+        n = max(1, int(round(cfg.search_horizon / self.dt)))
+        after = self.route[self.index + 1 :]
+        extra = float(np.sum(np.hypot(*np.diff(after, axis=0).T))) if len(after) > 1 else 0.0
+        cost_to_go = time_to_go(goal, self.robot, extra)
+        state = np.array([*pose[:3], *velocity[:2]], dtype=float)
+        found = search(
+            state,
+            np.zeros((n + 1, 0, 2)),
+            np.zeros(0),
+            self.robot,
+            self.dt,
+            _SEARCH_SUBSTEPS,
+            free,
+            spacing,
+            self.grid.origin,
+            cost_to_go,
+            np.zeros(n),
+            cfg.search_beam,
+            self.goal,
+            self.goal_tolerance,
+        )
+        if found.reached:
+            return found.first_command
+        if found.survived < n:
+            return None
+        ends = found.states[[0, -1]]
+        before, after_search = cost_to_go(ends[:, 0], ends[:, 1], ends[:, 2])
+        return found.first_command if before - after_search >= _MARGIN_SEARCH_GAIN else None
 
     def _replan_if_blocked(self, pose: np.ndarray, sub_goal: np.ndarray, movers: Movers) -> None:
         """Re-plan round the movers that sit on the segment to the sub-goal
