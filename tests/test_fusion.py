@@ -1,6 +1,7 @@
 """The fusion policies (global planner + DWA) in IndoorAGV-v0."""
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -8,6 +9,7 @@ import pytest
 import iacodwa_gym  # noqa: F401
 from iacodwa_bench.evaluation import EpisodeSpec, run_episode
 from iacodwa_gym.maps import OccupancyGrid, load_map
+from iacodwa_gym.maps.io import BARN_ROS_GOAL, BARN_START, barn_ros_world
 from iacodwa_gym.robot import get_preset
 from planners.fusion import (
     ARTICLE_IACODWA,
@@ -159,7 +161,7 @@ def test_switch_needs_sight_aims_the_dwa_only_as_far_as_the_body_sees():
 
 def test_inside_the_margin_the_sub_goal_lies_up_the_distance_field():
     grid = open_room(12, wall=(slice(0, 9), 6))  # x 6-7, y 3-12
-    policy = make_policy("iacodwa-plus", seed=0)
+    policy = make_fusion_policy("iacodwa-plus", 0, margin_search=False)  # the back-off alone
     policy.reset(None, planner_info(grid, (1.5, 10.5), (10.5, 10.5)))
     goals = []
     step = policy.dwa.step
@@ -191,13 +193,50 @@ def test_margin_escape_drives_through_a_passage_narrower_than_the_margin():
     task = {"map": grid, "start": (1.4, 1.5, np.pi / 2), "goal": (1.4, 2.6), "robot": "qbot2e"}
     ends = {}
     for escape in (False, True):
-        spec = EpisodeSpec("iacodwa-plus", 0, task, {"margin_escape": escape})
+        spec = EpisodeSpec(
+            "iacodwa-plus", 0, task, {"margin_escape": escape, "margin_search": False}
+        )
         ends[escape] = run_episode(spec)
     # Without it the robot, inside its margin on the gap's ridge, stays put to the end.
     assert ends[False]["reason"] == "timeout"
     assert ends[True]["success"] and not ends[True]["collision"]
     with pytest.raises(ValueError, match="margin_escape"):
         FusionConfig(margin_escape=1)
+
+
+BARN = Path(__file__).resolve().parents[2] / "shared" / "benchmarks" / "barn"
+
+
+@pytest.mark.skipif(not (BARN / "map_files").is_dir(), reason="shared/ not beside the repo")
+def test_margin_search_gets_through_the_barn_gaps_the_back_off_dithers_in():
+    # BARN worlds 132 and 144 from their ROS files: gaps of three 0.15 m cells, under 5 cm a
+    # side for the body. Backing off inside the margin swings the robot from one side's
+    # margin to the other's until the time budget runs out; the search gets through.
+    for world in (132, 144):
+        grid, _ = barn_ros_world(BARN, world)
+        task = {"map": grid, "start": BARN_START, "goal": BARN_ROS_GOAL, "robot": "qbot2e"}
+        ends = {
+            on: run_episode(EpisodeSpec("iacodwa-plus", 0, task, {"margin_search": on}))
+            for on in (False, True)
+        }
+        assert ends[False]["reason"] == "timeout", world
+        assert ends[True]["success"] and not ends[True]["collision"], world
+
+
+def test_margin_search_needs_a_sequence_that_gets_on():
+    grid = open_room(12, wall=(slice(0, 9), 6))  # x 6-7, y 3-12
+    policy = make_policy("iacodwa-plus", seed=0)
+    policy.reset(None, planner_info(grid, (1.5, 10.5), (10.5, 10.5)))
+    r = policy.dwa.config.robot_radius
+    pose = np.array([6.0 - r + 0.002, 7.0, 0.0])  # facing the wall, 2 mm inside the margin
+    # A sub-goal straight through the wall: no sequence gains on it, so no command (the
+    # back-off then), where waiting would be "clear over the horizon".
+    assert policy._margin_search(pose, np.zeros(2), np.array([7.5, 7.0])) is None
+    # A sub-goal behind the robot: turning round and driving off gains on it.
+    v, omega = policy._margin_search(pose, np.zeros(2), np.array([3.0, 7.0]))
+    assert abs(omega) > 0.0 and v >= 0.0
+    with pytest.raises(ValueError, match="margin_search"):
+        FusionConfig(margin_search="yes")
 
 
 def test_dwa_step_checks_its_radius_override():

@@ -9,7 +9,12 @@ from typing import Any
 
 from iacodwa_bench.evaluation import EpisodeSpec
 from iacodwa_bench.reproduce.config import ReproConfig, robot_text, write_table
-from iacodwa_bench.reproduce.quality import BARN_TEST_SET, BARN_VARIANTS, barn_score
+from iacodwa_bench.reproduce.quality import (
+    BARN_OFF_ROWS,
+    BARN_TEST_SET,
+    BARN_VARIANTS,
+    barn_score,
+)
 from iacodwa_bench.summary import fmt_cell, write_csv
 from iacodwa_gym.config import EnvConfig
 from iacodwa_gym.maps.io import BARN_ROS_GOAL, BARN_START, barn_ros_world
@@ -95,8 +100,8 @@ def barn_ros_quality(cfg: ReproConfig) -> dict[str, Any]:
         caption += (
             ' Row "iacodwa-plus, route_piece=0.3": ours with the route cut into pieces of'
             " 0.3 m before the clearance band (FusionConfig.route_piece; docs/DWA.md). Rows"
-            ' "iacodwa-plus, X=False": ours without the refinement X (sight_checked_switching,'
-            " margin_escape; planners.fusion.REFINEMENTS, docs/DWA.md)."
+            f' "iacodwa-plus, X=False": ours without the refinement X ({BARN_OFF_ROWS};'
+            " planners.fusion.REFINEMENTS, docs/DWA.md)."
         )
     tables = {
         "barn_ros": write_table(

@@ -30,10 +30,17 @@ BARN_TIME_LIMIT = 100.0  # seconds
 BARN_VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {
     "acodwa, switch_needs_sight": ("acodwa", {"switch_needs_sight": True}),
     "iacodwa-plus, route_piece=0.3": ("iacodwa-plus", {"route_piece": 0.3}),
-    # ours without the two refinements made for BARN's narrow gaps
+    # ours without the refinements made for BARN's narrow gaps
     "iacodwa-plus, switch_needs_sight=False": ("iacodwa-plus", {"switch_needs_sight": False}),
     "iacodwa-plus, margin_escape=False": ("iacodwa-plus", {"margin_escape": False}),
+    "iacodwa-plus, margin_search=False": ("iacodwa-plus", {"margin_search": False}),
 }
+#: The refinements the "iacodwa-plus, X=False" rows switch off, for the captions.
+BARN_OFF_ROWS = ", ".join(
+    label.split(", ")[1].removesuffix("=False")
+    for label in BARN_VARIANTS
+    if label.startswith("iacodwa-plus, ") and label.endswith("=False")
+)
 #: The BARN challenge's test set: worlds 0, 6, ..., 294 (the release holds all 300).
 BARN_TEST_SET: tuple[int, ...] = tuple(range(0, 300, 6))
 BARN_CHALLENGE_SPEED = 2.0  # m/s, the speed the challenge's score uses for its robot
@@ -472,8 +479,7 @@ def barn_tables(
             ' the body fits along the line to the next one); row "iacodwa-plus,'
             ' route_piece=0.3": ours with the route cut into pieces of 0.3 m before the'
             ' clearance band (FusionConfig.route_piece); rows "iacodwa-plus, X=False": ours'
-            " without the refinement X (sight_checked_switching, margin_escape;"
-            " planners.fusion.REFINEMENTS)."
+            f" without the refinement X ({BARN_OFF_ROWS}; planners.fusion.REFINEMENTS)."
         )
     tables = {
         "barn": write_table(
