@@ -92,7 +92,10 @@ _MOVING = ("auto", "info", "scan", "off")
 _ADVANCES = ("radius", "sight")
 _SEARCH_SUBSTEPS = 5  # sub-steps a period of mover_search checks the discs at
 _ESCAPE_SLACK = 0.01  # metres: margin_escape's body lies this far inside the clearance
-_MARGIN_SEARCH_GAIN = 0.2  # seconds of the time to go margin_search's sequence must gain
+_MARGIN_SEARCH_SLACK = 0.015  # metres: margin_search keeps the robot's centre radius + this off
+_MARGIN_SEARCH_SPEED = 0.2  # m/s: margin_search's top speed
+_MARGIN_SEARCH_GAIN = 0.2  # seconds of the time to go margin_search's sequence must gain ...
+_MARGIN_SEARCH_MOVING = 0.05  # m/s: ... unless it drives the robot faster than this already
 _SIGHT_BISECTIONS = 5  # bisection steps of the furthest point of a leg in sight
 _BACK_OFF = 0.2  # metres: how far up the distance field a backing-off sub-goal lies
 
@@ -184,14 +187,14 @@ class FusionConfig:
             "margin_escape").
         margin_search: while the robot is inside its ``body_margin`` among no movers, its
             command comes from :func:`planners.spacetime.search` over command sequences
-            against the static map (the robot's radius + 1 cm on the search's free lattice,
-            towards the sub-goal and on along the route), when the best sequence stays clear
-            over ``search_horizon`` and either reaches the goal or gains at least 0.2 s of
-            the time to go (a sequence that only waits is no way out); else the margin's
-            back-off.
-            For passages the margin does not fit in, where a robot that backs off swings
-            from one side's margin to the other's (BARN). Off by default, on in
-            ``iacodwa-plus`` (docs/DWA.md, "margin_search").
+            against the static map (centre 1.5 cm beyond the radius off obstacles, at most
+            0.2 m/s, towards the sub-goal and on along the route), when the best sequence
+            stays clear over ``search_horizon`` and either reaches the goal or gains at least
+            0.2 s of the time to go (a sequence that only waits is no way out); else the
+            margin's back-off. Once the search drives the robot, it does until the DWA has an
+            admissible arc again. For passages the margin does not fit in, where a robot that
+            backs off swings from one side's margin to the other's (BARN). Off by default, on
+            in ``iacodwa-plus`` (docs/DWA.md, "margin_search").
     """
 
     planner: str | None = "iaco"
@@ -472,6 +475,7 @@ class FusionPolicy(Policy):
         self.goal_tolerance = float(info.get("goal_tolerance", 0.0))
         self._free: tuple[OccupancyGrid, np.ndarray, float] | None = None  # mover_search's
         self._free_static: tuple[OccupancyGrid, np.ndarray, float] | None = None  # margin_search's
+        self._margin_searching = False  # margin_search drove the last step
         self._plan(np.asarray(info["start"], dtype=float))
 
     def _plan(self, origin: np.ndarray, grid: OccupancyGrid | None = None) -> None:
@@ -676,6 +680,12 @@ class FusionPolicy(Policy):
         searched = None  # margin_search's command
         if self.config.obstacles == "scan":
             scan = np.asarray(self.info["scan_points"])[np.asarray(self.info["scan_hit"])]
+        static_search = (
+            self.config.margin_search
+            and self.config.body_margin > 0
+            and scan is None
+            and (movers is None or not len(movers.radius))
+        )
         if self.config.body_margin > 0 and scan is None:
             # Inside the margin: back off before going on (every arc towards the sub-goal
             # would get closer, so the DWA could only turn in place). The sub-goal is a point
@@ -695,7 +705,7 @@ class FusionPolicy(Policy):
                     # body Eq. 21 admits none), and _ESCAPE_SLACK larger than the robot at least.
                     escape = max(self.robot.radius + _ESCAPE_SLACK, d_now - _ESCAPE_SLACK)
                     escape_radius = min(r, escape)
-                if self.config.margin_search and (movers is None or not len(movers.radius)):
+                if static_search:
                     searched = self._margin_search(pose, velocity, goal)
                 if searched is None and (n > RIDGE_GRADIENT or escape_radius is None):
                     goal = pose[:2] + _BACK_OFF * g / n if n > RIDGE_GRADIENT else pose[:2].copy()
@@ -716,6 +726,11 @@ class FusionPolicy(Policy):
             robot_radius=escape_radius,
         )
         self._time += self.dt
+        if searched is None and static_search and self._margin_searching and not decision.ok:
+            # The search's sequences, at speed, are not the DWA's arcs: once it drives, it
+            # drives until the DWA has an admissible arc again.
+            searched = self._margin_search(pose, velocity, sub_goal)
+        self._margin_searching = searched is not None
         v, omega = decision.v, decision.omega
         if on_the_spot:
             a = goal - pose[:2]
@@ -728,7 +743,7 @@ class FusionPolicy(Policy):
             found = self._search(pose, velocity, goal, movers)
             if found is not None:
                 v, omega = found
-        if self._stuck(pose, decision.ok):
+        if self._stuck(pose, decision.ok or searched is not None):
             self.replans += 1
             self._stalled_steps = 0
             self._plan(pose[:2])
@@ -811,12 +826,14 @@ class FusionPolicy(Policy):
         self, pose: np.ndarray, velocity: np.ndarray, goal: np.ndarray
     ) -> tuple[float, float] | None:
         """The first command of :func:`planners.spacetime.search` towards ``goal`` and on along
-        the route, against the map alone (``margin_search``); None unless the best sequence
-        reaches the goal, or stays clear over the horizon and gains ``_MARGIN_SEARCH_GAIN``
-        seconds of the time to go (a sequence that only waits would freeze the robot)."""
+        the route, against the map alone (``margin_search``), the centre ``_MARGIN_SEARCH_SLACK``
+        beyond the radius off obstacles, at most ``_MARGIN_SEARCH_SPEED`` (or the speed the
+        robot has); None unless the best sequence reaches the goal, or stays clear over the
+        horizon and either gains ``_MARGIN_SEARCH_GAIN`` seconds of the time to go (a sequence
+        that only waits would freeze the robot) or continues a search that drives the robot."""
         cfg = self.config
         if self._free_static is None or self._free_static[0] is not self.grid:
-            free, spacing = free_lattice(self.grid, self.robot.radius + _ESCAPE_SLACK)
+            free, spacing = free_lattice(self.grid, self.robot.radius + _MARGIN_SEARCH_SLACK)
             self._free_static = (self.grid, free, spacing)
         _, free, spacing = self._free_static
         n = max(1, int(round(cfg.search_horizon / self.dt)))
@@ -824,11 +841,13 @@ class FusionPolicy(Policy):
         extra = float(np.sum(np.hypot(*np.diff(after, axis=0).T))) if len(after) > 1 else 0.0
         cost_to_go = time_to_go(goal, self.robot, extra)
         state = np.array([*pose[:3], *velocity[:2]], dtype=float)
+        # Slow (a robot it hands back at speed would need room to brake), never faster than now.
+        top = min(self.robot.v_max, max(_MARGIN_SEARCH_SPEED, abs(float(velocity[0]))))
         found = search(
             state,
             np.zeros((n + 1, 0, 2)),
             np.zeros(0),
-            self.robot,
+            dataclasses.replace(self.robot, v_max=top),
             self.dt,
             _SEARCH_SUBSTEPS,
             free,
@@ -844,6 +863,8 @@ class FusionPolicy(Policy):
             return found.first_command
         if found.survived < n:
             return None
+        if self._margin_searching and abs(velocity[0]) > _MARGIN_SEARCH_MOVING:
+            return found.first_command  # driving: a clear sequence beats the DWA's braking
         ends = found.states[[0, -1]]
         before, after_search = cost_to_go(ends[:, 0], ends[:, 1], ends[:, 2])
         return found.first_command if before - after_search >= _MARGIN_SEARCH_GAIN else None
