@@ -558,7 +558,8 @@ class FusionPolicy(Policy):
 
     def _in_sight_along(self, p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
         """``b`` if the body fits along the line from ``p`` to it, else the furthest point of
-        the segment a-b found so (bisection, 1/32 of the segment); None if not even ``a``."""
+        the segment a-b found so (bisection, 1/32 of the segment); None if not even ``a``, or
+        if no point past ``a`` is (to 1/32)."""
         r = self.robot.radius
         if self._body_clear(p, b, r):
             return b
@@ -678,6 +679,7 @@ class FusionPolicy(Policy):
         backing_off = False
         escape_radius = None
         searched = None  # margin_search's command
+        tried = False  # whether margin_search ran this step
         if self.config.obstacles == "scan":
             scan = np.asarray(self.info["scan_points"])[np.asarray(self.info["scan_hit"])]
         static_search = (
@@ -707,6 +709,7 @@ class FusionPolicy(Policy):
                     escape_radius = min(r, escape)
                 if static_search:
                     searched = self._margin_search(pose, velocity, goal)
+                    tried = True
                 if searched is None and (n > RIDGE_GRADIENT or escape_radius is None):
                     goal = pose[:2] + _BACK_OFF * g / n if n > RIDGE_GRADIENT else pose[:2].copy()
                     next_goal = None
@@ -726,7 +729,7 @@ class FusionPolicy(Policy):
             robot_radius=escape_radius,
         )
         self._time += self.dt
-        if searched is None and static_search and self._margin_searching and not decision.ok:
+        if static_search and not tried and self._margin_searching and not decision.ok:
             # The search's sequences, at speed, are not the DWA's arcs: once it drives, it
             # drives until the DWA has an admissible arc again.
             searched = self._margin_search(pose, velocity, sub_goal)
