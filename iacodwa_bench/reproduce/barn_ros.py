@@ -100,8 +100,8 @@ def barn_ros_quality(cfg: ReproConfig) -> dict[str, Any]:
         caption += (
             ' Row "iacodwa-plus, route_piece=0.3": ours with the route cut into pieces of'
             " 0.3 m before the clearance band (FusionConfig.route_piece; docs/DWA.md). Rows"
-            f' "iacodwa-plus, X=False": ours without the refinement X ({BARN_OFF_ROWS};'
-            " planners.fusion.REFINEMENTS, docs/DWA.md)."
+            f' "iacodwa-plus, X=False": ours with the FusionConfig field X off, i.e. without its'
+            f" refinement ({BARN_OFF_ROWS}; planners.fusion.REFINEMENTS, docs/DWA.md)."
         )
     tables = {
         "barn_ros": write_table(

@@ -19,6 +19,7 @@ from iacodwa_gym.env import resolve_map
 from iacodwa_gym.maps.io import BARN_GOAL, BARN_START, barn_world, read_scen
 from iacodwa_gym.metrics import path_length
 from iacodwa_gym.robot import get_preset
+from planners.fusion import REFINEMENTS
 from planners.learned import DEFAULT_MODEL_DIR
 from planners.registry import make_planner
 
@@ -35,12 +36,22 @@ BARN_VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {
     "iacodwa-plus, margin_escape=False": ("iacodwa-plus", {"margin_escape": False}),
     "iacodwa-plus, margin_search=False": ("iacodwa-plus", {"margin_search": False}),
 }
-#: The refinements the "iacodwa-plus, X=False" rows switch off, for the captions.
-BARN_OFF_ROWS = ", ".join(
-    label.split(", ")[1].removesuffix("=False")
-    for label in BARN_VARIANTS
-    if label.startswith("iacodwa-plus, ") and label.endswith("=False")
-)
+
+
+def _off_rows() -> str:
+    """What the "iacodwa-plus, X=False" rows switch off, for the captions: each field X and
+    the refinement of ``REFINEMENTS`` that sets it, where the names differ."""
+    parts = []
+    for label in BARN_VARIANTS:
+        if label.startswith("iacodwa-plus, ") and label.endswith("=False"):
+            field = label.split(", ")[1].removesuffix("=False")
+            name = next(k for k, fields in REFINEMENTS.items() if field in fields)
+            parts.append(field if name == field else f"{field}: refinement {name}")
+    return ", ".join(parts)
+
+
+#: The fields (and refinements) the "iacodwa-plus, X=False" rows switch off.
+BARN_OFF_ROWS = _off_rows()
 #: The BARN challenge's test set: worlds 0, 6, ..., 294 (the release holds all 300).
 BARN_TEST_SET: tuple[int, ...] = tuple(range(0, 300, 6))
 BARN_CHALLENGE_SPEED = 2.0  # m/s, the speed the challenge's score uses for its robot
@@ -479,7 +490,8 @@ def barn_tables(
             ' the body fits along the line to the next one); row "iacodwa-plus,'
             ' route_piece=0.3": ours with the route cut into pieces of 0.3 m before the'
             ' clearance band (FusionConfig.route_piece); rows "iacodwa-plus, X=False": ours'
-            f" without the refinement X ({BARN_OFF_ROWS}; planners.fusion.REFINEMENTS)."
+            f" with the FusionConfig field X off, i.e. without its refinement ({BARN_OFF_ROWS};"
+            " planners.fusion.REFINEMENTS)."
         )
     tables = {
         "barn": write_table(
