@@ -473,8 +473,7 @@ class FusionPolicy(Policy):
         self._tracker: MoverTracker | None = None  # built at the first scan it must track
         self.movers: Movers | None = None  # the movers the last step used
         self.goal_tolerance = float(info.get("goal_tolerance", 0.0))
-        self._free: tuple[OccupancyGrid, np.ndarray, float] | None = None  # mover_search's
-        self._free_static: tuple[OccupancyGrid, np.ndarray, float] | None = None  # margin_search's
+        self._lattices: dict[float, tuple[np.ndarray, float]] = {}  # the searches' (_lattice)
         self._margin_searching = False  # margin_search drove the last step
         self._plan(np.asarray(info["start"], dtype=float))
 
@@ -771,6 +770,22 @@ class FusionPolicy(Policy):
             return self.movers
         return None
 
+    def _lattice(self, clearance: float) -> tuple[np.ndarray, float]:
+        """:func:`free_lattice` of the map at ``clearance``, built once an episode."""
+        if clearance not in self._lattices:
+            self._lattices[clearance] = free_lattice(self.grid, clearance)
+        return self._lattices[clearance]
+
+    def _search_periods(self) -> int:
+        """Control periods in the searches' horizon (``search_horizon``)."""
+        return max(1, int(round(self.config.search_horizon / self.dt)))
+
+    def _time_to_go(self, goal: np.ndarray) -> Any:
+        """The searches' ``cost_to_go``: to ``goal``, then on along the route after it."""
+        after = self.route[self.index + 1 :]
+        extra = float(np.sum(np.hypot(*np.diff(after, axis=0).T))) if len(after) > 1 else 0.0
+        return time_to_go(goal, self.robot, extra)
+
     def _search(
         self, pose: np.ndarray, velocity: np.ndarray, goal: np.ndarray, movers: Movers
     ) -> tuple[float, float] | None:
@@ -779,11 +794,8 @@ class FusionPolicy(Policy):
         None when no mover is within reach over the horizon or no sequence stays clear for
         one period, with the margin and the braking test or, tried next, without them."""
         cfg = self.config
-        if self._free is None or self._free[0] is not self.grid:
-            free, spacing = free_lattice(self.grid, self.robot.radius + cfg.body_margin)
-            self._free = (self.grid, free, spacing)
-        _, free, spacing = self._free
-        n = max(1, int(round(cfg.search_horizon / self.dt)))
+        free, spacing = self._lattice(self.robot.radius + cfg.body_margin)
+        n = self._search_periods()
         times = self.dt * np.arange(n + 1)
         discs = predict(movers, times)
         margins = cfg.search_margin + cfg.search_margin_rate * times
@@ -794,13 +806,11 @@ class FusionPolicy(Policy):
         near = (gap <= reach[:, None]).any(axis=0)
         if not near.any():
             return None
-        after = self.route[self.index + 1 :]
-        extra = float(np.sum(np.hypot(*np.diff(after, axis=0).T))) if len(after) > 1 else 0.0
         # No sequence that keeps the margin (and can stop short) for one period: the same
         # search without either (a command that still clears the predicted discs beats the
         # DWA's arcs).
         state = np.array([*pose[:3], *velocity[:2]], dtype=float)
-        cost_to_go = time_to_go(goal, self.robot, extra)
+        cost_to_go = self._time_to_go(goal)
         for kept, braking in ((margins[1:], cfg.search_braking), (np.zeros(n), False)):
             found = search(
                 state,
@@ -835,14 +845,9 @@ class FusionPolicy(Policy):
         horizon and either gains ``_MARGIN_SEARCH_GAIN`` seconds of the time to go (a sequence
         that only waits would freeze the robot) or continues a search that drives the robot."""
         cfg = self.config
-        if self._free_static is None or self._free_static[0] is not self.grid:
-            free, spacing = free_lattice(self.grid, self.robot.radius + _MARGIN_SEARCH_SLACK)
-            self._free_static = (self.grid, free, spacing)
-        _, free, spacing = self._free_static
-        n = max(1, int(round(cfg.search_horizon / self.dt)))
-        after = self.route[self.index + 1 :]
-        extra = float(np.sum(np.hypot(*np.diff(after, axis=0).T))) if len(after) > 1 else 0.0
-        cost_to_go = time_to_go(goal, self.robot, extra)
+        free, spacing = self._lattice(self.robot.radius + _MARGIN_SEARCH_SLACK)
+        n = self._search_periods()
+        cost_to_go = self._time_to_go(goal)
         state = np.array([*pose[:3], *velocity[:2]], dtype=float)
         # Slow (a robot it hands back at speed would need room to brake), never faster than now.
         top = min(self.robot.v_max, max(_MARGIN_SEARCH_SPEED, abs(float(velocity[0]))))
