@@ -91,6 +91,7 @@ _HORIZONS = ("fixed", "adaptive")
 _MOVING = ("auto", "info", "scan", "off")
 _ADVANCES = ("radius", "sight")
 _SEARCH_SUBSTEPS = 5  # sub-steps a period of mover_search checks the discs at
+_ESCAPE_COMFORT = 100.0  # metres: search_escape's nearness counts every mover in the horizon
 _ESCAPE_SLACK = 0.01  # metres: margin_escape's body lies this far inside the clearance
 _MARGIN_SEARCH_SLACK = 0.015  # metres: margin_search keeps the robot's centre radius + this off
 _MARGIN_SEARCH_SPEED = 0.2  # m/s: margin_search's top speed
@@ -178,6 +179,10 @@ class FusionConfig:
         search_comfort_weight: ... these seconds per metre and second spent there.
         search_braking: with ``mover_search``, a sequence must also stay able to stop short
             of every mover ahead of the robot at the end of each period (v^2 / 2 lin_dec).
+        search_escape: with ``mover_search``, when no sequence towards the goal stays clear
+            over the horizon (the beam, kept by time to go, holds no way out), the search
+            runs again keeping the sequences farthest from the movers (summed nearness), and
+            its first command is taken if its sequence stays clear longer.
         margin_escape: while the robot is inside its ``body_margin``, the DWA checks a body
             1 cm inside the clearance the robot has (never less than the radius + 1 cm)
             instead of the margin's, so a move that keeps the clearance is admissible: the
@@ -236,6 +241,7 @@ class FusionConfig:
     search_comfort: float = 0.5
     search_comfort_weight: float = 5.0
     search_braking: bool = True
+    search_escape: bool = True
     margin_escape: bool = False
     margin_search: bool = False
 
@@ -258,6 +264,7 @@ class FusionConfig:
             "switch_needs_sight",
             "mover_search",
             "search_braking",
+            "search_escape",
             "margin_escape",
             "margin_search",
         ):
@@ -426,6 +433,11 @@ def make_fusion_policy(name: str, seed: int | None = None, **overrides: Any) -> 
     reject_unknown("make_fusion_policy", [name], PRESETS, what="fusion preset")
     reject_unknown(name, overrides, [f.name for f in dataclasses.fields(FusionConfig)], "option")
     return FusionPolicy(dataclasses.replace(PRESETS[name], **overrides), seed=seed)
+
+
+def _no_cost(x: np.ndarray, y: np.ndarray, th: np.ndarray) -> np.ndarray:
+    """No time to go anywhere (``search_escape``'s sequences pay only their nearness)."""
+    return np.zeros(x.shape)
 
 
 def _wrap_angle(a: float) -> float:
@@ -831,8 +843,30 @@ class FusionPolicy(Policy):
                 cfg.search_comfort_weight,
                 braking,
             )
-            if found.survived:
-                return found.first_command
+            if not found.survived:
+                continue
+            if cfg.search_escape and not found.reached and found.survived < n:
+                # Doomed within the horizon: the sequences farthest from the movers instead.
+                escape = search(
+                    state,
+                    discs[:, near],
+                    movers.radius[near],
+                    self.robot,
+                    self.dt,
+                    _SEARCH_SUBSTEPS,
+                    free,
+                    spacing,
+                    self.grid.origin,
+                    _no_cost,
+                    kept,
+                    cfg.search_beam,
+                    comfort=_ESCAPE_COMFORT,
+                    comfort_weight=1.0,
+                    braking=braking,
+                )
+                if escape.survived > found.survived:
+                    return escape.first_command
+            return found.first_command
         return None
 
     def _margin_search(

@@ -152,6 +152,31 @@ def test_with_no_sequence_keeping_the_margin_the_fusion_searches_without_it():
     assert strict.survived == 0  # the margin alone: nothing (the DWA's arcs would drive)
 
 
+def first_contact(seed: int, steps: int, **options) -> int | None:
+    """The step of iacodwa-plus's first mover contact on dynabarn_easy within ``steps``."""
+    env = gym.make(ENV_ID, map="dynabarn_easy", observe_movers=True)
+    policy = make_fusion_policy("iacodwa-plus", seed=seed, **options)
+    obs, info = env.reset(seed=seed)
+    policy.reset(obs, info)
+    for step in range(steps):
+        action, _ = policy.predict(obs)
+        obs, _, terminated, truncated, info = env.step(action)
+        policy.observe(info)
+        if info["mover_collision"]:
+            return step
+        if terminated or truncated:
+            break
+    return None
+
+
+def test_a_doomed_goal_directed_beam_escapes_a_crossing_mover():
+    # dynabarn_easy seed 28: from 5 s on, a 0.5 m mover crosses the robot's way at constant
+    # velocity; every sequence the beam keeps (by time to go) brakes into its path, and the
+    # robot stands where it is hit. The escape search (search_escape) finds the way out.
+    assert first_contact(28, 100, search_escape=False) is not None
+    assert first_contact(28, 100) is None
+
+
 def test_iacodwa_plus_with_the_search_passes_a_crowd_the_dwa_alone_does_not():
     kw = {"map": "crowd_circle", "observe_movers": True}
     spec = EpisodeSpec("iacodwa-plus", 2, kw)
