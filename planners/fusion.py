@@ -57,6 +57,7 @@ reasons and measurements are in docs/DWA.md, "Fusion"):
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -823,17 +824,20 @@ class FusionPolicy(Policy):
         # DWA's arcs).
         state = np.array([*pose[:3], *velocity[:2]], dtype=float)
         cost_to_go = self._time_to_go(goal)
+        among = functools.partial(
+            search,
+            state,
+            discs[:, near],
+            movers.radius[near],
+            self.robot,
+            self.dt,
+            _SEARCH_SUBSTEPS,
+            free,
+            spacing,
+            self.grid.origin,
+        )
         for kept, braking in ((margins[1:], cfg.search_braking), (np.zeros(n), False)):
-            found = search(
-                state,
-                discs[:, near],
-                movers.radius[near],
-                self.robot,
-                self.dt,
-                _SEARCH_SUBSTEPS,
-                free,
-                spacing,
-                self.grid.origin,
+            found = among(
                 cost_to_go,
                 kept,
                 cfg.search_beam,
@@ -847,16 +851,7 @@ class FusionPolicy(Policy):
                 continue
             if cfg.search_escape and not found.reached and found.survived < n:
                 # Doomed within the horizon: the sequences farthest from the movers instead.
-                escape = search(
-                    state,
-                    discs[:, near],
-                    movers.radius[near],
-                    self.robot,
-                    self.dt,
-                    _SEARCH_SUBSTEPS,
-                    free,
-                    spacing,
-                    self.grid.origin,
+                escape = among(
                     _no_cost,
                     kept,
                     cfg.search_beam,

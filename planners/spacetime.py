@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numba import njit
 from scipy import ndimage
 
 TURN_RATES = 7  # turn rates tried per step, across the window
@@ -103,7 +104,7 @@ def search(
         comfort, comfort_weight: a sequence also pays ``comfort_weight`` seconds per metre
             and second it spends nearer than ``comfort`` metres (beyond the margin) to a disc.
         braking: at the end of every period the robot must be able to stop short of every
-            disc ahead of it (:func:`_can_stop_short`), in case it stops or turns back.
+            disc ahead of it (:func:`_stops_short`), in case it stops or turns back.
 
     Returns:
         The sequence that reaches the goal, else the cheapest one that stays clear over the
@@ -114,45 +115,22 @@ def search(
     dts = dt / substeps
     dv = np.array([-robot.lin_dec * dt, 0.0, robot.lin_acc * dt])
     dw = np.linspace(-robot.ang_dec * dt, robot.ang_acc * dt, TURN_RATES)
-    h, w = free.shape
     costs = np.zeros(1)
     paid = np.zeros(1)  # the comfort cost of each kept state's sequence so far
     for k in range(discs.shape[0] - 1):
-        s = layers[-1][0]
-        n = s.shape[0]
-        v = np.clip(s[:, 3:4] + dv[None, :], robot.v_min, robot.v_max)
-        om = np.clip(s[:, 4:5] + dw[None, :], -robot.omega_max, robot.omega_max)
-        v = np.repeat(v, TURN_RATES, axis=1).reshape(-1)
-        om = np.tile(om, (1, 3)).reshape(-1)
-        parent = np.repeat(np.arange(n), 3 * TURN_RATES)
-        x, y, th = s[parent, 0].copy(), s[parent, 1].copy(), s[parent, 2].copy()
-        ok = np.ones(x.shape[0], dtype=bool)
         reach = radii + robot.radius + margins[k]
-        reach2 = reach**2
-        near = np.full(x.shape[0], np.inf)
-        p0, p1 = discs[k], discs[k + 1]
-        for j in range(substeps):
-            x += v * np.cos(th) * dts
-            y += v * np.sin(th) * dts
-            th += om * dts
-            if p0.shape[0]:
-                pj = p0 + (p1 - p0) * ((j + 1) / substeps)
-                d2 = (x[:, None] - pj[None, :, 0]) ** 2 + (y[:, None] - pj[None, :, 1]) ** 2
-                ok &= (d2 > reach2[None, :]).all(axis=1)
-                if comfort_weight > 0.0:
-                    near = np.minimum(near, (np.sqrt(d2) - reach[None, :]).min(axis=1))
-            c = np.floor((x - origin[0]) / spacing).astype(np.int64)
-            r = np.floor((y - origin[1]) / spacing).astype(np.int64)
-            inside = (c >= 0) & (c < w) & (r >= 0) & (r < h)
-            ok &= inside
-            ok[inside] &= free[r[inside], c[inside]]
-        if braking and p1.shape[0]:
-            ok &= _can_stop_short(x, y, th, v, p1, reach, robot.lin_dec)
+        nxt, ok, near = _expand(
+            layers[-1][0], dv, dw, robot.v_min, robot.v_max, robot.omega_max, dts, substeps,
+            discs[k], discs[k + 1], reach, free, spacing, origin[0], origin[1],
+            comfort_weight > 0.0, braking, robot.lin_dec,
+        )  # fmt: skip
         if not ok.any():
             return _result(layers, int(np.argmin(costs)), False)
-        x, y, th, v, om, parent = x[ok], y[ok], th[ok], v[ok], om[ok], parent[ok]
-        pay = paid[parent] + comfort_weight * np.maximum(0.0, comfort - near[ok]) * dt
-        nxt = np.stack([x, y, th, v, om], axis=1)
+        kept = np.flatnonzero(ok)
+        parent = kept // (dv.shape[0] * dw.shape[0])
+        nxt = nxt[kept]
+        x, y, th, v = nxt[:, 0], nxt[:, 1], nxt[:, 2], nxt[:, 3]
+        pay = paid[parent] + comfort_weight * np.maximum(0.0, comfort - near[kept]) * dt
         if goal is not None:
             dist = np.hypot(goal[0] - x, goal[1] - y)
             done = np.flatnonzero(dist < tolerance)
@@ -166,33 +144,113 @@ def search(
             + np.floor(np.remainder(th, 2 * np.pi) / CELL[2]).astype(np.int64) * 31
             + np.rint(v / (robot.lin_acc * dt)).astype(np.int64)
         )
-        order = np.argsort(cost, kind="stable")
-        _, first = np.unique(cell[order], return_index=True)
-        keep = order[np.sort(first)][:beam]
+        keep = _cheapest_per_cell(cost, cell, beam)
         layers.append((nxt[keep], parent[keep]))
         costs = cost[keep]
         paid = pay[keep]
     return _result(layers, int(np.argmin(costs)), False)
 
 
-def _can_stop_short(
-    x: np.ndarray,
-    y: np.ndarray,
-    th: np.ndarray,
-    v: np.ndarray,
-    discs: np.ndarray,
-    reach: np.ndarray,
-    deceleration: float,
-) -> np.ndarray:
-    """Which states (x, y, theta, v) keep, from every disc whose centre lies ahead of them
-    (in front of the line through the robot's centre across its heading), more than the
-    braking distance v^2 / (2 ``deceleration``) beyond ``reach`` (the centre distance of
-    contact plus the margin, per disc)."""
-    dx = discs[None, :, 0] - x[:, None]
-    dy = discs[None, :, 1] - y[:, None]
-    ahead = dx * np.cos(th)[:, None] + dy * np.sin(th)[:, None] > 0.0
-    short = np.sqrt(dx**2 + dy**2) - reach[None, :] < (v**2 / (2.0 * deceleration))[:, None]
-    return ~(ahead & short).any(axis=1)
+@njit(cache=True)
+def _expand(
+    s, dv, dw, v_min, v_max, omega_max, dts, substeps, p0, p1, reach, free, spacing, ox, oy,
+    comfort, braking, deceleration,
+):  # fmt: skip
+    """One period of :func:`search` from the kept states ``s`` (n, 5): every child's end state
+    (n * len(dv) * len(dw), 5), parent-major, then speed change, then turn-rate change;
+    whether it stays clear (of the discs moving from ``p0`` to ``p1`` at every sub-step, by
+    ``reach`` centre to centre, and of the lattice's blocked points; with ``braking``, also
+    able to stop short of every disc ahead at the end, :func:`_stops_short`); and, with
+    ``comfort``, its least gap beyond ``reach`` to a disc over the period (else inf). The end
+    state and gap of a child that does not stay clear are left unfinished (never read)."""
+    n_v, n_w, m = dv.shape[0], dw.shape[0], p0.shape[0]
+    h, w = free.shape
+    total = s.shape[0] * n_v * n_w
+    out = np.empty((total, 5))
+    ok = np.ones(total, dtype=np.bool_)
+    near = np.full(total, np.inf)
+    # The heading at each sub-step depends on the turn rate only, not on the speed: its
+    # cosines and sines are computed once for the len(dv) speeds.
+    heading = np.empty(substeps + 1)
+    cos_h = np.empty(substeps + 1)
+    sin_h = np.empty(substeps + 1)
+    for i in range(s.shape[0]):
+        for b in range(n_w):
+            om = min(max(s[i, 4] + dw[b], -omega_max), omega_max)
+            th = s[i, 2]
+            for j in range(substeps + 1):
+                heading[j] = th
+                cos_h[j] = math.cos(th)
+                sin_h[j] = math.sin(th)
+                th += om * dts
+            for a in range(n_v):
+                v = min(max(s[i, 3] + dv[a], v_min), v_max)
+                k = (i * n_v + a) * n_w + b
+                x, y = s[i, 0], s[i, 1]
+                clear = True
+                least = np.inf
+                for j in range(substeps):
+                    x += v * cos_h[j] * dts
+                    y += v * sin_h[j] * dts
+                    f = (j + 1) / substeps
+                    c = math.floor((x - ox) / spacing)
+                    r = math.floor((y - oy) / spacing)
+                    if not (0 <= c < w and 0 <= r < h and free[r, c]):
+                        clear = False
+                        break  # a child that does not stay clear is dropped whole
+                    for q in range(m):
+                        dx = x - (p0[q, 0] + (p1[q, 0] - p0[q, 0]) * f)
+                        dy = y - (p0[q, 1] + (p1[q, 1] - p0[q, 1]) * f)
+                        d2 = dx * dx + dy * dy
+                        if not d2 > reach[q] * reach[q]:
+                            clear = False
+                            break
+                        if comfort:
+                            least = min(least, math.sqrt(d2) - reach[q])
+                    if not clear:
+                        break
+                if clear and braking and m:
+                    clear = _stops_short(
+                        x, y, cos_h[substeps], sin_h[substeps], v, p1, reach, deceleration
+                    )
+                out[k, 0], out[k, 1], out[k, 2], out[k, 3], out[k, 4] = (
+                    x, y, heading[substeps], v, om,
+                )  # fmt: skip
+                ok[k] = clear
+                near[k] = least
+    return out, ok, near
+
+
+@njit(cache=True)
+def _cheapest_per_cell(cost, cell, beam):
+    """Indices of the ``beam`` cheapest children, one a cell (the first in a stable sort by
+    ``cost``), cheapest first."""
+    keep = np.empty(min(beam, cost.shape[0]), dtype=np.int64)
+    seen = set()
+    m = 0
+    for i in np.argsort(cost, kind="mergesort"):
+        if m == keep.shape[0]:
+            break
+        if cell[i] not in seen:
+            seen.add(cell[i])
+            keep[m] = i
+            m += 1
+    return keep[:m]
+
+
+@njit(cache=True)
+def _stops_short(x, y, cos_th, sin_th, v, discs, reach, deceleration):
+    """Whether the state (x, y, heading theta given by its cosine and sine, v) keeps, from
+    every disc whose centre lies ahead of it (in front of the line through the robot's centre
+    across its heading), more than the braking distance v^2 / (2 ``deceleration``) beyond
+    ``reach`` (the centre distance of contact plus the margin, per disc)."""
+    stop = v * v / (2.0 * deceleration)
+    for q in range(discs.shape[0]):
+        dx = discs[q, 0] - x
+        dy = discs[q, 1] - y
+        if dx * cos_th + dy * sin_th > 0.0 and math.sqrt(dx * dx + dy * dy) - reach[q] < stop:
+            return False
+    return True
 
 
 def _result(layers: list[tuple[np.ndarray, np.ndarray]], i: int, reached: bool) -> SearchResult:

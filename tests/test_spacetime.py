@@ -17,7 +17,7 @@ from iacodwa_gym.registration import ENV_ID
 from iacodwa_gym.robot import QBOT2E
 from planners.fusion import make_fusion_policy
 from planners.moving import Movers
-from planners.spacetime import free_lattice, search, time_to_go
+from planners.spacetime import _expand, free_lattice, search, time_to_go
 
 DT, SUB = 0.25, 5
 
@@ -97,6 +97,63 @@ def test_without_discs_the_search_reaches_a_goal_and_stops_there():
     )  # fmt: skip
     assert found.reached
     assert np.hypot(*(found.states[-1, :2] - (6.0, 5.0))) < 0.2
+
+
+def expand_by_numpy(s, dv, dw, p0, p1, reach, free, spacing, braking):
+    """The compiled period's children, written out in numpy (the reference)."""
+    r = QBOT2E
+    v = np.clip(s[:, 3:4] + dv[None, :], r.v_min, r.v_max).repeat(len(dw), axis=1).ravel()
+    om = np.tile(np.clip(s[:, 4:5] + dw[None, :], -r.omega_max, r.omega_max), (1, len(dv)))
+    om = om.ravel()
+    parent = np.repeat(np.arange(len(s)), len(dv) * len(dw))
+    x, y, th = s[parent, 0].copy(), s[parent, 1].copy(), s[parent, 2].copy()
+    ok = np.ones(len(x), dtype=bool)
+    near = np.full(len(x), np.inf)
+    for j in range(SUB):
+        x += v * np.cos(th) * (DT / SUB)
+        y += v * np.sin(th) * (DT / SUB)
+        th += om * (DT / SUB)
+        pj = p0 + (p1 - p0) * ((j + 1) / SUB)
+        d = np.hypot(x[:, None] - pj[None, :, 0], y[:, None] - pj[None, :, 1]) - reach[None, :]
+        ok &= (d > 0).all(axis=1)
+        near = np.minimum(near, d.min(axis=1))
+        c, rr = np.floor(x / spacing).astype(int), np.floor(y / spacing).astype(int)
+        inside = (c >= 0) & (c < free.shape[1]) & (rr >= 0) & (rr < free.shape[0])
+        ok &= inside
+        ok[inside] &= free[rr[inside], c[inside]]
+    if braking:
+        dx, dy = p1[None, :, 0] - x[:, None], p1[None, :, 1] - y[:, None]
+        ahead = dx * np.cos(th)[:, None] + dy * np.sin(th)[:, None] > 0
+        short = np.hypot(dx, dy) - reach[None, :] < (v**2 / (2 * r.lin_dec))[:, None]
+        ok &= ~(ahead & short).any(axis=1)
+    return np.stack([x, y, th, v, om], axis=1), ok, near
+
+
+@pytest.mark.parametrize("braking", [False, True])
+def test_the_compiled_period_matches_the_numpy_reference(braking):
+    cells = np.zeros((20, 20), dtype=bool)
+    cells[8:12, 8:12] = True
+    free, spacing = free_lattice(OccupancyGrid(cells, 0.5), QBOT2E.radius)
+    rng = np.random.default_rng(3)
+    s = np.column_stack([
+        rng.uniform(1, 9, 200), rng.uniform(1, 9, 200), rng.uniform(-4, 4, 200),
+        rng.uniform(0, QBOT2E.v_max, 200), rng.uniform(-1, 1, 200),
+    ])  # fmt: skip
+    dv = np.array([-QBOT2E.lin_dec * DT, 0.0, QBOT2E.lin_acc * DT])
+    dw = np.linspace(-QBOT2E.ang_dec * DT, QBOT2E.ang_acc * DT, 7)
+    p0 = rng.uniform(1, 9, (4, 2))
+    p1 = p0 + rng.uniform(-0.3, 0.3, (4, 2))
+    reach = 0.3 + QBOT2E.radius + rng.uniform(0, 0.1, 4)
+    got = _expand(
+        s, dv, dw, QBOT2E.v_min, QBOT2E.v_max, QBOT2E.omega_max, DT / SUB, SUB, p0, p1, reach,
+        free, spacing, 0.0, 0.0, True, braking, QBOT2E.lin_dec,
+    )  # fmt: skip
+    want = expand_by_numpy(s, dv, dw, p0, p1, reach, free, spacing, braking)
+    assert 0 < want[1].sum() < len(want[1])  # some children clear, some not
+    np.testing.assert_array_equal(got[1], want[1])
+    ok = want[1]
+    np.testing.assert_allclose(got[0][ok], want[0][ok], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(got[2][ok], want[2][ok], rtol=0, atol=1e-12)
 
 
 def test_the_free_lattice_keeps_the_centre_off_walls_and_the_edge():
