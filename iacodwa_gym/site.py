@@ -9,9 +9,11 @@ the same values, so the same episodes, whether the site was kept or built anew.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
+from numba import njit
 from scipy import ndimage
 
 from iacodwa_gym.maps.geodesic import (
@@ -104,6 +106,19 @@ def check_clearance(grid: OccupancyGrid, p: Any, name: str, need: float, strict:
         )
 
 
+@njit(cache=True)
+def _far_cells(xy, labels, label, x, y, min_distance):
+    """Indices of the cells ``xy`` (n, 2) of component ``label`` at least ``min_distance``
+    metres from (x, y), in order (``np.flatnonzero`` of the two tests, in one pass)."""
+    out = np.empty(xy.shape[0], dtype=np.int64)
+    m = 0
+    for i in range(xy.shape[0]):
+        if labels[i] == label and math.hypot(xy[i, 0] - x, xy[i, 1] - y) >= min_distance:
+            out[m] = i
+            m += 1
+    return out[:m]
+
+
 def place(
     site: MapSite,
     start: Any,
@@ -132,8 +147,7 @@ def place(
 
     def draw_near(p: Any, what: str) -> tuple[float, float]:
         lab = int(labels_at(site.lattice, comp, np.asarray([p[:2]], dtype=float))[0])
-        d = np.hypot(*(cells_xy - np.asarray(p[:2], dtype=float)).T)
-        cand = np.flatnonzero((labels == lab) & (d >= min_distance))
+        cand = _far_cells(cells_xy, labels, lab, float(p[0]), float(p[1]), min_distance)
         if lab == 0 or len(cand) == 0:
             raise ConfigError(
                 f"{ENV_ID}: no {what} can be drawn at least {min_distance:g} m from {tuple(p)}"
@@ -147,8 +161,8 @@ def place(
         return draw_near(goal, "start"), tuple(goal)
     for _ in range(100):
         i = int(rng.integers(len(cells_xy)))
-        d = np.hypot(*(cells_xy - cells_xy[i]).T)
-        cand = np.flatnonzero((labels == labels[i]) & (d >= min_distance))
+        x, y = cells_xy[i]
+        cand = _far_cells(cells_xy, labels, int(labels[i]), x, y, min_distance)
         if len(cand):
             j = int(cand[rng.integers(len(cand))])
             return tuple(float(v) for v in cells_xy[j]), tuple(float(v) for v in cells_xy[i])

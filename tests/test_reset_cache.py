@@ -17,6 +17,7 @@ from iacodwa_gym.maps.generators import generate
 from iacodwa_gym.maps.geodesic import geodesic_field
 from iacodwa_gym.maps.lazy_geodesic import GeodesicLattice
 from iacodwa_gym.robot import QBOT2E
+from iacodwa_gym.site import _far_cells
 
 
 def paper_no_meta() -> OccupancyGrid:
@@ -195,3 +196,15 @@ def test_copies_of_an_env_with_a_kept_world_continue_identically():
         assert twin._world is not env._world
         got = [twin.step(a)[:2] for a in actions]
         assert all(np.array_equal(o1, o2) and r1 == r2 for (o1, r1), (o2, r2) in zip(ref, got))
+
+
+def test_the_draws_candidate_cells_are_numpys_in_one_pass():
+    rng = np.random.default_rng(0)
+    xy = (rng.integers(0, 100, (3000, 2)) + 0.5) * 0.5  # cell centres: exact ties in distance
+    labels = rng.integers(0, 3, 3000)
+    for i, d in ((0, 0.0), (5, 1.0), (7, 2.5), (11, 10.0), (13, 1e9)):
+        x, y = xy[i]
+        want = np.flatnonzero((labels == labels[i]) & (np.hypot(*(xy - xy[i]).T) >= d))
+        got = _far_cells(xy, labels, int(labels[i]), x, y, d)
+        np.testing.assert_array_equal(got, want)
+    assert len(_far_cells(xy, labels, 99, 0.0, 0.0, 0.0)) == 0
