@@ -111,9 +111,18 @@ def _far_cells(xy, labels, label, x, y, min_distance):
     """Indices of the cells ``xy`` (n, 2) of component ``label`` at least ``min_distance``
     metres from (x, y), in order (``np.flatnonzero`` of the two tests, in one pass)."""
     out = np.empty(xy.shape[0], dtype=np.int64)
+    # The squared distance decides where it is clear of the boundary by far more than its
+    # rounding; math.hypot (np.hypot's) decides the rest, so the test is np.hypot's.
+    far2 = (min_distance * (1.0 + 1e-9)) ** 2 if min_distance > 0.0 else -1.0
+    near2 = (min_distance * (1.0 - 1e-9)) ** 2
     m = 0
     for i in range(xy.shape[0]):
-        if labels[i] == label and math.hypot(xy[i, 0] - x, xy[i, 1] - y) >= min_distance:
+        if labels[i] != label:
+            continue
+        dx = xy[i, 0] - x
+        dy = xy[i, 1] - y
+        d2 = dx * dx + dy * dy
+        if d2 > far2 or (d2 >= near2 and math.hypot(dx, dy) >= min_distance):
             out[m] = i
             m += 1
     return out[:m]

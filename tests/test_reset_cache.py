@@ -202,7 +202,7 @@ def test_the_draws_candidate_cells_are_numpys_in_one_pass():
     rng = np.random.default_rng(0)
     xy = (rng.integers(0, 100, (3000, 2)) + 0.5) * 0.5  # cell centres: exact ties in distance
     labels = rng.integers(0, 3, 3000)
-    for i, d in ((0, 0.0), (5, 1.0), (7, 2.5), (11, 10.0), (13, 1e9)):
+    for i, d in ((0, 0.0), (1, -1.0), (5, 1.0), (7, 2.5), (9, 0.5 * 2**0.5), (11, 10.0), (13, 1e9)):
         x, y = xy[i]
         want = np.flatnonzero((labels == labels[i]) & (np.hypot(*(xy - xy[i]).T) >= d))
         got = _far_cells(xy, labels, int(labels[i]), x, y, d)
