@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import json
 import math
+import multiprocessing
+import sys
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -124,6 +126,19 @@ class EpisodePlayer:
 _WORKER_PLAYER: EpisodePlayer | None = None
 
 
+def pool_context() -> multiprocessing.context.BaseContext:
+    """How worker processes start: forked (fast, and a script needs no ``__main__`` guard),
+    except where this process runs Ray. Ray's threads (gRPC) do not survive a fork: a forked
+    worker can die in their destructors (a SIGSEGV on CI, in a local run after ``ray.init``).
+    There, workers come from a fork server, a fresh interpreter that preloads this module."""
+    ray = sys.modules.get("ray")
+    if ray is None or not ray.is_initialized():
+        return multiprocessing.get_context("fork")
+    context = multiprocessing.get_context("forkserver")
+    context.set_forkserver_preload([__name__])
+    return context
+
+
 def _start_worker(episode_fn: Callable[[EpisodeSpec], dict[str, Any]] | None) -> None:
     global _WORKER_PLAYER
     _WORKER_PLAYER = EpisodePlayer(episode_fn)
@@ -215,6 +230,7 @@ def evaluate(
         else:
             with ProcessPoolExecutor(
                 max_workers=min(workers, len(specs)),
+                mp_context=pool_context(),
                 initializer=_start_worker,
                 initargs=(episode_fn,),
             ) as pool:

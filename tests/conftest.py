@@ -39,12 +39,13 @@ def wall_map():
     return build
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def local_ray():
-    """One local Ray instance of 2 CPUs for the session (tests of the ray backend and of
-    train.py --tune). Its workers and this process share a pinned code version
-    (``IACODWA_CODE_VERSION``, set until the session ends: only store keys depend on it): the
-    working tree may be edited while the tests run."""
+    """One local Ray instance of 2 CPUs per test module (tests of the ray backend and of
+    train.py --tune), shut down after it: the other modules' process pools then fork a
+    process without Ray's threads, as a user's would. Its workers and this process share a
+    pinned code version (``IACODWA_CODE_VERSION``, set until the module ends: only store keys
+    depend on it): the working tree may be edited while the tests run."""
     import ray  # a test dependency (README's test command installs .[ray])
 
     from iacodwa_bench.store import CODE_VERSION_ENV

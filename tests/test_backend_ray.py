@@ -13,7 +13,7 @@ import pytest
 import ray  # a test dependency: without it this module fails, never skips
 import ray.cloudpickle
 
-from iacodwa_bench.evaluation import EpisodeSpec, run_episode
+from iacodwa_bench.evaluation import EpisodeSpec, pool_context, run_episode
 from iacodwa_bench.ray_backend import BackendError
 from iacodwa_bench.runner import EpisodesFailed, run
 from iacodwa_bench.store import CODE_VERSION_ENV, ResultStore
@@ -29,6 +29,9 @@ def _no_wall(episodes):
 
 
 def test_ray_and_local_give_identical_rows(local_ray, tmp_path):
+    # a local pool beside Ray: its workers come from a fork server, never a fork of this
+    # process, whose Ray threads a forked worker can die of (a SIGSEGV seen on CI)
+    assert pool_context().get_start_method() == "forkserver"
     env = {"map": "paper_env2_20x20", "robot": "qbot2e"}
     specs = [EpisodeSpec("iacodwa-plus", s, env, record_trajectory=True) for s in (0, 1)]
     specs += [EpisodeSpec("random", s, CHEAP) for s in range(4)]

@@ -88,6 +88,8 @@ def test_workers_give_the_same_results_as_serial(tmp_path):
         assert {k: v for k, v in ea.items() if k not in strip} == {
             k: v for k, v in eb.items() if k not in strip
         }
+    # without Ray in this process, workers are forked (tests/test_backend_ray.py: with it)
+    assert evaluation.pool_context().get_start_method() == "fork"
 
 
 def test_start_goal_and_robot_options(tmp_path):

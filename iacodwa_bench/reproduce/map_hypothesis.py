@@ -39,6 +39,7 @@ from typing import Any
 
 import numpy as np
 
+from iacodwa_bench.evaluation import pool_context
 from iacodwa_bench.progress import Progress
 from iacodwa_bench.reproduce.numbers import PAPER_CLAIMS, PAPER_TABLE1
 from iacodwa_gym.maps import OccupancyGrid, list_maps, load_map
@@ -325,7 +326,7 @@ def run_jobs(jobs: list[Job], workers: int = 1, progress: bool = True) -> list[d
                 out.append(evaluate_job(job))
                 prog.update(note=f"{job.map_name}/{job.orientation}")
         else:
-            with ProcessPoolExecutor(max_workers=workers) as pool:
+            with ProcessPoolExecutor(max_workers=workers, mp_context=pool_context()) as pool:
                 for job, rec in zip(jobs, pool.map(evaluate_job, jobs)):
                     out.append(rec)
                     prog.update(note=f"{job.map_name}/{job.orientation}")
