@@ -154,14 +154,14 @@ def search(
 @njit(cache=True)
 def _expand(
     s, dv, dw, v_min, v_max, omega_max, dts, substeps, p0, p1, reach, free, spacing, ox, oy,
-    comfort, braking, deceleration,
+    track_gap, braking, deceleration,
 ):  # fmt: skip
     """One period of :func:`search` from the kept states ``s`` (n, 5): every child's end state
     (n * len(dv) * len(dw), 5), parent-major, then speed change, then turn-rate change;
     whether it stays clear (of the discs moving from ``p0`` to ``p1`` at every sub-step, by
     ``reach`` centre to centre, and of the lattice's blocked points; with ``braking``, also
     able to stop short of every disc ahead at the end, :func:`_stops_short`); and, with
-    ``comfort``, its least gap beyond ``reach`` to a disc over the period (else inf). The end
+    ``track_gap``, its least gap beyond ``reach`` to a disc over the period (else inf). The end
     state and gap of a child that does not stay clear are left unfinished (never read)."""
     n_v, n_w, m = dv.shape[0], dw.shape[0], p0.shape[0]
     h, w = free.shape
@@ -205,7 +205,7 @@ def _expand(
                         if not d2 > reach[q] * reach[q]:
                             clear = False
                             break
-                        if comfort:
+                        if track_gap:
                             least = min(least, math.sqrt(d2) - reach[q])
                     if not clear:
                         break
