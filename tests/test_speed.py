@@ -51,7 +51,15 @@ def test_train_suite_computes_its_ratios_against_the_targets(monkeypatch):
         lambda env, steps, seed: 10_000.0 if env.grid.shape == (50, 50) else 9_000.0,
     )
     monkeypatch.setattr(speed_train, "vector_rate", lambda venv, steps, seed: 95_000.0)
+    made = []
+    real_env = speed_train.IndoorAGVEnv
+    monkeypatch.setattr(
+        speed_train, "IndoorAGVEnv", lambda **kw: made.append(real_env(**kw)) or made[-1]
+    )
     out = speed_train.run_train(quick=True)
+    # The warm-up builds each map's clearance field (no episode ends here: play is faked), so
+    # that no timed run pays it.
+    assert len(made) == 2 and all("distance_field" in env.grid.__dict__ for env in made)
     assert out["reset_ms_paper_50x50"]["meets_target"] is True  # 0.5 <= 1 ms
     assert out["reset_ms_tiled_200x200"]["meets_target"] is False  # 60 > 50 ms
     assert out["play_ratio_200_over_50"]["value"] == 0.9
