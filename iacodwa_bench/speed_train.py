@@ -105,7 +105,7 @@ def run_train(quick: bool = False) -> dict[str, Any]:
         env.reset(seed=i)
         reset_ms(env, 3)  # warm-up: numba, the per-map caches (lattice, transform, world)
         play_rate(env, 200, 0)
-        # and the clearance metric's distance field, built at the first episode's end: 1.4 s
+        # and the clearance metric's distance field, built at the first episode's end: 1.3 s
         # on the 200 x 200 map, which fell in a timed run when no warm-up episode ended
         _ = env.grid.distance_field
     resets: dict[str, list[float]] = {name: [] for name in maps}
