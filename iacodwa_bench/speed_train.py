@@ -30,6 +30,10 @@ RESET_TARGET_MS = {"paper_50x50": 1.0, "tiled_200x200": 50.0}
 PLAY_RATIO_TARGET = 0.8  # 200 x 200 steps/s over paper_50x50 steps/s
 VECTOR_K = 64
 VECTOR_TARGET = 10.0  # vector env robot-steps/s over single env steps/s
+# Vector steps before the timed runs, so that the robots' first episodes end untimed (after a
+# 5-step warm-up the first timed run was about half as fast as the next ones). Timed runs are
+# 400 steps: runs of 80 spread 15k-27k robot-steps/s, runs of 400 23.0k-24.4k (one process).
+VECTOR_WARMUP_STEPS = 200
 
 
 def bench_maps() -> dict[str, OccupancyGrid]:
@@ -90,7 +94,7 @@ def run_train(quick: bool = False) -> dict[str, Any]:
     repeats = 2 if quick else 5
     n_resets = 20 if quick else 100
     play_steps = 1000 if quick else 5000
-    vec_steps = 15 if quick else 80
+    vec_steps = 30 if quick else 400
     maps = bench_maps()
     out: dict[str, Any] = {
         "maps": {name: list(g.shape) for name, g in maps.items()},
@@ -128,7 +132,7 @@ def run_train(quick: bool = False) -> dict[str, Any]:
         map=maps["paper_50x50"],
     )
     venv.reset(seed=0)
-    vector_rate(venv, 5, 0)  # warm-up
+    vector_rate(venv, VECTOR_WARMUP_STEPS, 0)
     singles, vectors = [], []
     for r in range(repeats):
         singles.append(play_rate(single, play_steps, 100 + r))

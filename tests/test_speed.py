@@ -50,7 +50,12 @@ def test_train_suite_computes_its_ratios_against_the_targets(monkeypatch):
         "play_rate",
         lambda env, steps, seed: 10_000.0 if env.grid.shape == (50, 50) else 9_000.0,
     )
-    monkeypatch.setattr(speed_train, "vector_rate", lambda venv, steps, seed: 95_000.0)
+    vector_steps = []
+    monkeypatch.setattr(
+        speed_train,
+        "vector_rate",
+        lambda venv, steps, seed: vector_steps.append(steps) or 95_000.0,
+    )
     made = []
     real_env = speed_train.IndoorAGVEnv
     monkeypatch.setattr(
@@ -66,5 +71,8 @@ def test_train_suite_computes_its_ratios_against_the_targets(monkeypatch):
     assert out["play_ratio_200_over_50"]["meets_target"] is True
     # The single env's rate in the vector comparison is the paper map's play rate.
     assert out["vector_speedup"]["value"] == 9.5 and out["vector_speedup"]["meets_target"] is False
+    # The vector env is warmed up until its robots' first episodes have ended (200 steps).
+    assert vector_steps[0] == speed_train.VECTOR_WARMUP_STEPS >= 200
+    assert vector_steps[1:] == [out["vector_steps_per_run"]] * out["runs"]
     table = train_tables(out)
     assert "vector speedup" in table and "FAIL" in table and "PASS" in table
