@@ -30,9 +30,10 @@ RESET_TARGET_MS = {"paper_50x50": 1.0, "tiled_200x200": 50.0}
 PLAY_RATIO_TARGET = 0.8  # 200 x 200 steps/s over paper_50x50 steps/s
 VECTOR_K = 64
 VECTOR_TARGET = 10.0  # vector env robot-steps/s over single env steps/s
-# Vector steps before the timed runs, so that the robots' first episodes end untimed (after a
-# 5-step warm-up the first timed run was about half as fast as the next ones). Timed runs are
-# 400 steps: runs of 80 spread 15k-27k robot-steps/s, runs of 400 23.0k-24.4k (one process).
+# Vector steps before the timed runs, in which most robots' first episodes end (52 of 64 with
+# the suite's seeds; after a 5-step warm-up the first timed run was about half as fast as the
+# next ones). Timed runs are 400 steps: runs of 80 spread 15k-27k robot-steps/s, runs of 400
+# 23.0k-24.4k (one process).
 VECTOR_WARMUP_STEPS = 200
 
 

@@ -71,7 +71,7 @@ def test_train_suite_computes_its_ratios_against_the_targets(monkeypatch):
     assert out["play_ratio_200_over_50"]["meets_target"] is True
     # The single env's rate in the vector comparison is the paper map's play rate.
     assert out["vector_speedup"]["value"] == 9.5 and out["vector_speedup"]["meets_target"] is False
-    # The vector env is warmed up until its robots' first episodes have ended (200 steps).
+    # The vector env is warmed up long enough for most robots' first episodes to end.
     assert vector_steps[0] == speed_train.VECTOR_WARMUP_STEPS >= 200
     assert vector_steps[1:] == [out["vector_steps_per_run"]] * out["runs"]
     table = train_tables(out)
